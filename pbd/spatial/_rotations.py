@@ -84,7 +84,7 @@ def direction_from_matrix(R: ArrayLike, axis: ArrayLike = (0.0, 0.0, 1.0)) -> ND
 
 
 def angle_between(R1: ArrayLike, R2: ArrayLike) -> NDArray[np.float64]:
-    """Geodesic angle (rad, in [0, pi]) between rotation matrices, broadcast over ``(..., 3, 3)``."""
+    """Geodesic angle (rad, in [0, pi]) between rotation matrices ``(..., 3, 3)``."""
     a = np.asarray(R1, dtype=np.float64)
     b = np.asarray(R2, dtype=np.float64)
     trace = np.einsum("...ji,...ji->...", a, b)  # trace(a^T b)

@@ -69,7 +69,7 @@ def concat(*Ts: ArrayLike) -> NDArray[np.float64]:
 
 
 def relative_transform(T_w_a: ArrayLike, T_w_b: ArrayLike) -> NDArray[np.float64]:
-    """``T_a_b = inv(T_w_a) @ T_w_b``: pose of *b* relative to *a*, broadcast over ``(..., 4, 4)``."""
+    """``T_a_b = inv(T_w_a) @ T_w_b``: pose of *b* relative to *a*, ``(..., 4, 4)``."""
     return invert_transform(T_w_a) @ np.asarray(T_w_b, dtype=np.float64)
 
 
@@ -109,6 +109,6 @@ def transform_directions(T: ArrayLike, D: ArrayLike) -> NDArray[np.float64]:
 
 
 def random_transform(rng: np.random.Generator, n: int, scale: float = 1.0) -> NDArray[np.float64]:
-    """``n`` random transforms ``(n, 4, 4)``: uniform rotations, translations in ``[-scale, scale]^3``."""
+    """``n`` random transforms ``(n, 4, 4)``: uniform rotations, translations in ``[-s, s]^3``."""
     R = Rotation.random(n, random_state=rng).as_matrix()
     return transform_from_rt(R, rng.uniform(-scale, scale, size=(n, 3)))

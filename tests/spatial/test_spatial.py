@@ -40,7 +40,9 @@ def test_transform_compose_invert(rng):
     np.testing.assert_allclose(
         sp.transform_points(T_a_c, P_c), sp.transform_points(T_a_b, sp.transform_points(T_b_c, P_c))
     )
-    np.testing.assert_allclose(sp.concat(T_a_b, sp.invert_transform(T_a_b)), np.tile(np.eye(4), (50, 1, 1)), atol=1e-12)
+    np.testing.assert_allclose(
+        sp.concat(T_a_b, sp.invert_transform(T_a_b)), np.tile(np.eye(4), (50, 1, 1)), atol=1e-12
+    )
     np.testing.assert_allclose(sp.relative_transform(T_a_b, T_a_c), T_b_c, atol=1e-12)
 
 
@@ -72,7 +74,9 @@ def test_slerp_endpoints_and_midpoint():
     q0 = sp.quat_from_rotvec([0, 0, 0])
     q1 = sp.quat_from_rotvec([0, 0, 1.0])
     q = sp.slerp([0.0, 1.0], np.stack([q0, q1]), [0.0, 0.5, 1.0, 2.0])
-    np.testing.assert_allclose(sp.rotvec_from_quat(q), [[0, 0, 0], [0, 0, 0.5], [0, 0, 1], [0, 0, 1]], atol=1e-12)
+    np.testing.assert_allclose(
+        sp.rotvec_from_quat(q), [[0, 0, 0], [0, 0, 0.5], [0, 0, 1], [0, 0, 1]], atol=1e-12
+    )
 
 
 @pytest.mark.parametrize(
