@@ -22,6 +22,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from pbd._errors import PbdError
+from pbd.spatial import check_transform
 
 
 @dataclass(frozen=True, eq=False)
@@ -114,12 +115,19 @@ def _freeze(d: dict[Any, Any]) -> Mapping[Any, Any]:
     return MappingProxyType(d)
 
 
+def _readonly(x: ArrayLike, dtype: Any) -> NDArray[Any]:
+    # A private read-only copy: the state is a record and must not change under its users.
+    a = np.array(x, dtype=dtype)
+    a.setflags(write=False)
+    return a
+
+
 @dataclass(frozen=True, eq=False)
 class ArrayWorldState:
     """A :class:`WorldState` over dicts of arrays (a recorded demonstration, a test batch).
 
-    Every array is converted to float64 (collisions to bool) and checked against ``n``. Missing
-    entries raise :class:`~pbd.PbdError` naming the frame, joint, body pair or hand.
+    Every array is copied to a read-only float64 array (collisions to bool) and checked against
+    ``n``. Missing entries raise :class:`~pbd.PbdError` naming the frame, joint, body pair or hand.
 
     Parameters
     ----------
@@ -155,7 +163,7 @@ class ArrayWorldState:
         sizes: list[tuple[int, str]] = []
 
         def arr(x: ArrayLike, tail: tuple[int, ...], what: str, dtype: Any = np.float64):
-            a = np.asarray(x, dtype=dtype)
+            a = _readonly(x, dtype)
             if a.ndim != 1 + len(tail) or a.shape[1:] != tail:
                 want = "(n" + "".join(f", {t}" for t in tail) + ")"
                 raise ValueError(f"{what} must have shape {want}, got {a.shape}")
@@ -164,11 +172,13 @@ class ArrayWorldState:
 
         poses: dict[str, NDArray[np.float64]] = {}
         for k, v in self.poses.items():
-            a = np.asarray(v, dtype=np.float64)
+            a = _readonly(v, np.float64)
             if a.shape == (4, 4):
                 poses[k] = a
             else:
                 poses[k] = arr(a, (4, 4), f"pose of frame '{k}'")
+            # Validated once here so constraint functions can skip per-call rotation checks.
+            check_transform(a, name=f"pose of frame '{k}'", tol=1e-6)
         joints = {k: arr(v, (), f"joint '{k}'") for k, v in self.joints.items()}
         forces = {k: arr(v, (3,), f"force at '{k}'") for k, v in self.forces.items()}
         moments = {k: arr(v, (3,), f"moment at '{k}'") for k, v in self.moments.items()}
