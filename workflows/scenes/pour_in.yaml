@@ -1,0 +1,45 @@
+# Scene pour_in (schemas/scene.schema.json).
+format: pbd.scene/1
+name: pour_in
+description: 'Pour-in (§5.2.2, setting 1): bottle (left hand) and cup (right hand) each on one of a 3x3
+  grid of table positions (never the same one).'
+robot:
+  name: adero
+  base_pose: [0.3, 0, 0, 0, 0, 0.0]
+objects:
+  table:
+    model: table
+    pose: [0.95, 0.0, 0, 0, 0, 0.0]
+    description: table in front of the robot, top at 0.72 m
+  bottle:
+    model: coke_plastic_small
+    'on': table/top
+    pose: [-0.2, 0.25, 0, 0, 0, 0.0]
+  cup:
+    model: cup
+    'on': table/top
+    pose: [-0.2, -0.25, 0, 0, 0, 1.570796]
+obstacles: {}
+randomize:
+  bottle:
+    positions:
+    - [-0.35, -0.25]
+    - [-0.35, 0.0]
+    - [-0.35, 0.25]
+    - [-0.2, -0.25]
+    - [-0.2, 0.0]
+    - [-0.2, 0.25]
+    - [-0.05, -0.25]
+    - [-0.05, 0.0]
+    - [-0.05, 0.25]
+  cup:
+    positions:
+    - [-0.35, -0.25]
+    - [-0.35, 0.0]
+    - [-0.35, 0.25]
+    - [-0.2, -0.25]
+    - [-0.2, 0.0]
+    - [-0.2, 0.25]
+    - [-0.05, -0.25]
+    - [-0.05, 0.0]
+    - [-0.05, 0.25]
