@@ -16,7 +16,8 @@ from pbd._errors import PbdError
 
 _COMMAND_MODULES = (
     "pbd.cli._graph",  # validate, info, diff
-    "pbd.cli._scene",  # scene render
+    "pbd.cli._scene",  # scene render, scene check
+    "pbd.cli._plan",  # render-plan
 )
 
 

@@ -67,3 +67,48 @@ __all__ = [
     "schema_text",
     "validate_message",
 ]
+
+# --- plans (DESIGN §4.5) ------------------------------------------------------------------------
+from pbd.io._plan import (  # noqa: E402
+    MAX_ANGLE,
+    MAX_STEP,
+    PLAN_CHANNELS,
+    PLAN_METADATA_KEYS,
+    ROBOT_DESCRIPTION_SCHEMA,
+    Attachment,
+    Plan,
+    PlanFile,
+    PlanRegion,
+    RegionShape,
+    densify,
+    interpolate_poses,
+    plan_metadata,
+    read_plan,
+    read_plan_file,
+    region_shapes,
+    scene_entity,
+    step_sizes,
+    write_plan,
+)
+
+__all__ += [
+    "MAX_ANGLE",
+    "MAX_STEP",
+    "PLAN_CHANNELS",
+    "PLAN_METADATA_KEYS",
+    "ROBOT_DESCRIPTION_SCHEMA",
+    "Attachment",
+    "Plan",
+    "PlanFile",
+    "PlanRegion",
+    "RegionShape",
+    "densify",
+    "interpolate_poses",
+    "plan_metadata",
+    "read_plan",
+    "read_plan_file",
+    "region_shapes",
+    "scene_entity",
+    "step_sizes",
+    "write_plan",
+]

@@ -1,0 +1,126 @@
+"""Scenes and plans for the simulation tests: Albert at a table with a cylinder on it."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from pbd.io import Attachment, Plan, plan_metadata
+from pbd.spatial import invert_transform
+from pbd.world import DEFAULT_OBJECTS_PATH, Robot, Scene, load_scene
+
+SCENE_DOC = {
+    "format": "pbd.scene/1",
+    "name": "sim_test",
+    "description": "Albert in front of a table with one cylinder",
+    "object_database": str(DEFAULT_OBJECTS_PATH),
+    "robot": {"name": "albert", "base_pose": [0.22, 0, 0, 0, 0, 0]},
+    "objects": {
+        "table": {"model": "table", "pose": [0.95, 0, 0, 0, 0, 0]},
+        "cylinder": {"model": "cylinder", "on": "table/top", "pose": [-0.15, -0.3, 0, 0, 0, 0]},
+    },
+    "obstacles": {},
+}
+DOWN = np.array([0.0, 0.0, -1.0])
+
+
+def write_scene(directory: Path) -> Path:
+    """The test scene as a YAML file in ``directory``."""
+    path = Path(directory) / "sim_test.yaml"
+    path.write_text(yaml.safe_dump(SCENE_DOC), encoding="utf-8")
+    return path
+
+
+def scene_at(directory: Path) -> Scene:
+    return load_scene(write_scene(directory))
+
+
+def metadata(success: bool = True) -> dict:
+    return plan_metadata(
+        model="models/sim_test/preliminary.yaml",
+        model_sha256="0" * 64,
+        scene="sim_test",
+        robot="albert",
+        seed=7,
+        success=success,
+        progress=2,
+        planning_time=1.25,
+        constraint_stats={"n1.position": {"success": 4, "failure": 1}},
+    )
+
+
+def ik_down(robot: Robot, scene: Scene, position, seed) -> np.ndarray:
+    """A configuration with the TCP at world ``position`` pointing down."""
+    kin = robot.kinematics()
+    T_b_w = invert_transform(scene.robot.T_world_base)
+    res = kin.ik(
+        "right",
+        "right/tcp",
+        position=(T_b_w @ np.r_[position, 1.0])[:3],
+        direction=T_b_w[:3, :3] @ DOWN,
+        q_seed=seed,
+    )
+    assert res.success, res
+    return res.q
+
+
+def static_objects(scene: Scene, n: int) -> dict[str, np.ndarray]:
+    return {k: np.repeat(T[None], n, axis=0) for k, T in scene.object_poses().items()}
+
+
+def free_plan(robot: Robot, scene: Scene, duration: float = 3.0) -> Plan:
+    """A slow joint-space motion in free space above the table (4 samples)."""
+    q1 = robot.home.copy()
+    q1[0], q1[3] = 0.5, -1.0
+    s = np.linspace(0.0, 1.0, 4)
+    Q = robot.home + (q1 - robot.home) * s[:, None]
+    return Plan(
+        s * duration,
+        robot.joint_names,
+        Q,
+        static_objects(scene, 4),
+        metadata=metadata(),
+        T_world_base=scene.robot.T_world_base,
+    )
+
+
+def pick_plan(robot: Robot, scene: Scene) -> Plan:
+    """Home -> above the cylinder -> grasp pose (attach) -> lift 15 cm, object attached from
+    t = 3 s to the end; the hand stays clear of the cylinder (the grasp is a fixed joint)."""
+    kin = robot.kinematics()
+    T_w_o = scene.object_poses()["cylinder"]
+    grasp = T_w_o[:3, 3] + [0.0, 0.0, 0.26]
+    q_pre = ik_down(robot, scene, grasp + [0.0, 0.0, 0.10], robot.home)
+    q_g = ik_down(robot, scene, grasp, q_pre)
+    q_l = ik_down(robot, scene, grasp + [0.0, 0.0, 0.15], q_g)
+    Q = np.stack([robot.home, q_pre, q_g, q_l])
+    times = np.array([0.0, 2.0, 3.0, 4.5])
+    tcp = kin.batch_fk(Q, ["right/tcp"], T_w_root=scene.robot.T_world_base)["right/tcp"]
+    T_tcp_o = invert_transform(tcp[2]) @ T_w_o
+    objects = static_objects(scene, 4)
+    objects["cylinder"][3] = tcp[3] @ T_tcp_o
+    return Plan(
+        times,
+        robot.joint_names,
+        Q,
+        objects,
+        attachments=(Attachment("cylinder", "right/tcp", 3.0, 4.5),),
+        metadata=metadata(),
+        T_world_base=scene.robot.T_world_base,
+    )
+
+
+def through_table_plan(robot: Robot, scene: Scene) -> Plan:
+    """Home -> the TCP 10 cm below the table top: the hand must pass through the table."""
+    q_low = ik_down(robot, scene, np.array([0.85, 0.1, 0.62]), robot.home)
+    Q = np.stack([robot.home, q_low])
+    return Plan(
+        np.array([0.0, 2.0]),
+        robot.joint_names,
+        Q,
+        static_objects(scene, 2),
+        metadata=metadata(success=False),
+        T_world_base=scene.robot.T_world_base,
+    )

@@ -1,0 +1,154 @@
+"""Executing plans in pybullet: tracking, collisions, grasps, constraint checks, determinism."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from _sim_helpers import free_plan, pick_plan, scene_at, through_table_plan
+
+from pbd.constraints import ForceConstraint, PositionConstraint
+from pbd.io import densify
+from pbd.regions import Box
+from pbd.simulation import (
+    PhysicsWorld,
+    ReplayStateBuilder,
+    check_constraints,
+    relative_pose_error,
+    replay,
+)
+from pbd.spatial import invert_transform
+from pbd.world import load_robot
+
+
+@pytest.fixture(scope="module")
+def env(tmp_path_factory):
+    d = tmp_path_factory.mktemp("sim")
+    robot = load_robot("albert")
+    return robot, scene_at(d), d / "urdf-cache"
+
+
+@pytest.fixture(scope="module")
+def pick(env):
+    robot, scene, cache = env
+    plan = densify(pick_plan(robot, scene), robot.kinematics())
+    with PhysicsWorld(scene, robot, cache_dir=cache) as world:
+        return plan, replay(world, plan)
+
+
+def test_slow_free_motion_succeeds_with_small_tracking_error(env):
+    robot, scene, cache = env
+    plan = densify(free_plan(robot, scene), robot.kinematics())
+    with PhysicsWorld(scene, robot, cache_dir=cache) as world:
+        res = replay(world, plan)
+    assert res.success, res.reason
+    assert res.reason == ""
+    assert res.contacts == ()
+    assert res.tcp_error.shape == (plan.n,)
+    assert res.tcp_error.max() < 5e-3
+    assert res.joint_error.max() < 0.01
+    assert res.final_joint_error < 2e-3
+    assert res.final_tcp_error < 2e-3
+    # Resting objects stay put.
+    dp, da = res.final_object_errors["cylinder"]
+    assert dp < 2e-3 and da < np.radians(1.0)
+
+
+def test_arm_through_the_table_fails_naming_the_bodies(env):
+    robot, scene, cache = env
+    plan = densify(through_table_plan(robot, scene), robot.kinematics())
+    with PhysicsWorld(scene, robot, cache_dir=cache) as world:
+        res = replay(world, plan)
+    assert not res.success
+    assert {"robot", "table"} <= res.colliding_bodies
+    assert "unexpected contact" in res.reason and "table" in res.reason
+    hit = next(c for c in res.contacts if c.body_b == "table")
+    assert hit.link_a in robot.link_names
+    assert 0.0 < hit.first_time < plan.times[-1]
+    # The table stops the hand: the goal under the table top is not reached.
+    assert res.final_tcp_error > 0.02
+
+
+def test_contacts_in_allowed_pairs_are_not_failures(env):
+    robot, scene, cache = env
+    plan = densify(through_table_plan(robot, scene), robot.kinematics())
+    with PhysicsWorld(scene, robot, cache_dir=cache) as world:
+        res = replay(world, plan, allowed_contacts=[("robot", "table")])
+    assert all(c.body_b != "table" for c in res.contacts)
+
+
+def test_attached_object_follows_the_tcp(pick):
+    plan, res = pick
+    assert res.success, res.reason
+    inside = plan.times >= 3.0
+    T_tcp = res.frame_poses["right/tcp"][inside]
+    T_obj = res.object_poses["cylinder"][inside]
+    rel = invert_transform(T_tcp) @ T_obj
+    drift = np.linalg.norm(rel[:, :3, 3] - rel[0, :3, 3], axis=1)
+    assert drift.max() < 3e-3
+    # ... and matches the planned grasp transform (TCP by FK of the plan).
+    kin = load_robot("albert").kinematics()
+    i0 = int(np.flatnonzero(inside)[0])
+    T_tcp_plan = kin.batch_fk(plan.positions[i0 : i0 + 1], ["right/tcp"], plan.T_world_base)
+    planned = invert_transform(T_tcp_plan["right/tcp"][0]) @ plan.object_poses["cylinder"][i0]
+    d, a = relative_pose_error(planned[None], rel[:1])
+    assert d[0] < 5e-3 and a[0] < np.radians(2.0)
+    # The object was lifted 15 cm with the hand.
+    lift = res.object_poses["cylinder"][-1, 2, 3] - res.object_poses["cylinder"][0, 2, 3]
+    assert lift == pytest.approx(0.15, abs=5e-3)
+
+
+def test_replay_is_deterministic(env):
+    robot, scene, cache = env
+    plan = densify(free_plan(robot, scene, duration=1.0), robot.kinematics())
+    runs = []
+    for _ in range(2):
+        with PhysicsWorld(scene, robot, cache_dir=cache) as world:
+            runs.append(replay(world, plan))
+    np.testing.assert_array_equal(runs[0].positions, runs[1].positions)
+    np.testing.assert_array_equal(
+        runs[0].object_poses["cylinder"], runs[1].object_poses["cylinder"]
+    )
+
+
+def test_check_constraints_counts_held_and_violated_constraints(env, pick):
+    robot, scene, _ = env
+    plan, res = pick
+    builder = ReplayStateBuilder(robot, scene)
+    # Planned grasp offset of the cylinder in the TCP frame (e23 = TCP).
+    kin = robot.kinematics()
+    tcp = kin.batch_fk(plan.positions[-1:], ["right/tcp"], T_w_root=plan.T_world_base)
+    offset = (invert_transform(tcp["right/tcp"][0]) @ plan.object_poses["cylinder"][-1])[:3, 3]
+    held = PositionConstraint(
+        id="transport.position.cylinder.tcp",
+        frames=("cylinder", "right/tcp", "right/tcp"),
+        region=Box(offset, [0, 0, 0], [-0.01] * 3, [0.01] * 3),
+    )
+    on_table = PositionConstraint(
+        id="stay.position.cylinder.table",
+        frames=("cylinder", "table/top", "table/top"),
+        region=Box([-0.15, -0.3, 0.0], [0, 0, 0], [-0.01] * 3, [0.01] * 3),
+    )
+    force = ForceConstraint(
+        id="n1.force.tcp",
+        frames=("right/tcp", "right/tcp", "right/tcp"),
+        region=Box([0, 0, 0], [0, 0, 0], [-1.0] * 3, [1.0] * 3),
+    )
+    check = check_constraints(
+        res,
+        [((3.0, 4.5), [held, force]), ((0.0, 4.5), [on_table])],
+        builder,
+        tol=1e-3,
+    )
+    by_id = {o.constraint_id: o for o in check.outcomes}
+    assert by_id[held.id].holds
+    assert by_id[held.id].n_states == int(np.count_nonzero(plan.times >= 3.0))
+    bad = by_id[on_table.id]
+    assert bad.checked and not bad.holds
+    assert bad.first_violation is not None and 3.0 < bad.first_violation < 4.5
+    assert bad.max_distance > 0.05
+    assert not by_id[force.id].checked and "force" in by_id[force.id].error
+    assert not check.ok
+    assert on_table.id in check.reason and held.id not in check.reason
+    # The lifted cylinder satisfies the on-table constraint before the lift starts.
+    early = check_constraints(res, [((0.0, 2.9), [on_table])], builder)
+    assert early.ok and early.outcomes[0].n_states > 0
