@@ -18,6 +18,7 @@ _COMMAND_MODULES = (
     "pbd.cli._graph",  # validate, info, diff
     "pbd.cli._scene",  # scene render, scene check
     "pbd.cli._plan",  # render-plan
+    "pbd.cli._synth",  # synth
 )
 
 

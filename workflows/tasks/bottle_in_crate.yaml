@@ -1,0 +1,39 @@
+# Task bottle_in_crate (schemas/task.schema.json). 
+format: pbd.task/1
+task: bottle_in_crate
+description: 'Bottle in crate (§5.3.2): grasp the bottle and place it in a crate pocket.'
+scene: bottle_in_crate
+robot: adero
+constraint_set: 1
+hands: [right]
+demonstrations:
+  initial: {synthesize: {script: script, n: 6, seed: 32, mistakes: 0.1}}
+  second: {synthesize: {script: second_script, n: 3, seed: 132}}
+script:
+  - {kind: reach, name: pregrasp, hand: right, duration: [0.9, 1.3], posture: open, pause: [0.15, 0.4],
+     target: {frame: bottle/com, orient: world, offset: [-0.05, -0.0650, 0.0, 1.5708, 0, 0], yaw: [-0.3, 0.3], jitter: 0.002},
+     via: [{frame: bottle/com, orient: world, offset: [-0.08, -0.1660, 0.05, 1.5708, 0, 0]}]}
+  - {kind: grasp, name: grasp, hand: right, object: bottle, posture: power_cylindrical, force: [2.0, 4.0], duration: [0.5, 0.8], pause: [0.15, 0.4],}
+  - {kind: transport, name: lifted, hand: right, moving: bottle, duration: [0.6, 1.0], target: {frame: current, offset: [0, 0, 0.35, 0, 0, 0], jitter: 0.003}}
+  - {kind: transport, name: above_goal, hand: right, moving: bottle/bottom, duration: [1.2, 1.8], pause: [0.15, 0.4],
+     target: {frame: crate/pocket_5, orient: keep, offset: [0, 0, 0.32, 0, 0, 0], jitter: 0.004}}
+  - {kind: place, name: placed, hand: right, moving: bottle/bottom, duration: [0.6, 1.0], pause: [0.15, 0.4],
+     target: {frame: crate/pocket_5, orient: keep, offset: [0, 0, 0.003, 0, 0, 0]}}
+  - {kind: release, name: released, hand: right, posture: open, duration: [0.4, 0.7], pause: [0.15, 0.4],}
+  - {kind: retreat, name: retreat, hand: right, duration: [0.8, 1.2], target: {frame: current, offset: [-0.1, 0, 0.12, 0, 0, 0]}}
+second_script:
+  - {kind: reach, name: pregrasp, hand: right, duration: [0.9, 1.3], posture: open, pause: [0.15, 0.4],
+     target: {frame: bottle/com, orient: world, offset: [-0.05, -0.0650, 0.0, 1.5708, 0, 0], yaw: [-0.5, 0.5], jitter: 0.002},
+     via: [{frame: bottle/com, orient: world, offset: [-0.08, -0.1660, 0.05, 1.5708, 0, 0]}]}
+  - {kind: grasp, name: grasp, hand: right, object: bottle, posture: power_cylindrical, force: [2.0, 4.0], duration: [0.5, 0.8], pause: [0.15, 0.4],}
+  - {kind: transport, name: lifted, hand: right, moving: bottle, duration: [0.6, 1.0], target: {frame: current, offset: [0, 0, 0.43, 0, 0, 0], jitter: 0.003}}
+  - {kind: transport, name: above_goal, hand: right, moving: bottle/bottom, duration: [1.2, 1.8], pause: [0.15, 0.4],
+     via: [{frame: crate/pocket_5, orient: keep, offset: [0, 0, 0.37, 0, 0, 0]}],
+     target: {frame: crate/pocket_5, orient: keep, offset: [0, 0, 0.37, 0, 0, 0], jitter: 0.004}}
+  - {kind: place, name: placed, hand: right, moving: bottle/bottom, duration: [0.6, 1.0], pause: [0.15, 0.4],
+     target: {frame: crate/pocket_5, orient: keep, offset: [0, 0, 0.003, 0, 0, 0]}}
+  - {kind: release, name: released, hand: right, posture: open, duration: [0.4, 0.7], pause: [0.15, 0.4],}
+  - {kind: retreat, name: retreat, hand: right, duration: [0.8, 1.2], target: {frame: current, offset: [-0.1, 0, 0.2, 0, 0, 0]}}
+ingest: {rate: 100, contact_threshold: 0.005}
+segment: {delta_time: 0.5, window: 0.15, min_still: 0.08}
+params: {}

@@ -1,0 +1,26 @@
+# Task grasp_becher (schemas/task.schema.json). Right-hand side grasp, palm toward +y.
+format: pbd.task/1
+task: grasp_becher
+description: 'Grasping Becher (§5.2.1, Tables 5.1-5.4): reach with a preshape, grasp, lift; two nodes and one arc.'
+scene: grasp_becher
+robot: adero
+constraint_set: 1
+hands: [right]
+demonstrations:
+  initial: {synthesize: {script: script, n: 5, seed: 10, mistakes: 0.1}}
+  second: {synthesize: {script: second_script, n: 3, seed: 110}}
+script:
+  - {kind: reach, name: pregrasp, hand: right, duration: [0.9, 1.3], posture: open, pause: [0.15, 0.4],
+     target: {frame: becher/com, orient: world, offset: [-0.05, -0.0550, 0.0, 1.5708, 0, 0], yaw: [-0.3, 0.3], jitter: 0.002},
+     via: [{frame: becher/com, orient: world, offset: [-0.08, -0.1560, 0.05, 1.5708, 0, 0]}]}
+  - {kind: grasp, name: grasp, hand: right, object: becher, posture: power_cylindrical, force: [2.0, 4.0], duration: [0.5, 0.8], pause: [0.15, 0.4],}
+  - {kind: transport, name: lifted, hand: right, moving: becher, duration: [0.6, 1.0], target: {frame: current, offset: [0, 0, 0.1, 0, 0, 0], jitter: 0.003}}
+second_script:
+  - {kind: reach, name: pregrasp, hand: right, duration: [0.9, 1.3], posture: open, pause: [0.15, 0.4],
+     target: {frame: becher/com, orient: world, offset: [-0.05, -0.0550, 0.0, 1.5708, 0, 0], yaw: [-0.6, 0.6], jitter: 0.002},
+     via: [{frame: becher/com, orient: world, offset: [-0.08, -0.1560, 0.05, 1.5708, 0, 0]}]}
+  - {kind: grasp, name: grasp, hand: right, object: becher, posture: power_cylindrical, force: [2.0, 4.0], duration: [0.5, 0.8], pause: [0.15, 0.4],}
+  - {kind: transport, name: lifted, hand: right, moving: becher, duration: [0.6, 1.0], target: {frame: current, offset: [0, 0, 0.18, 0, 0, 0], jitter: 0.003}}
+ingest: {rate: 100, contact_threshold: 0.005}
+segment: {delta_time: 0.5, window: 0.15, min_still: 0.08}
+params: {}
