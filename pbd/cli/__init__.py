@@ -19,6 +19,7 @@ _COMMAND_MODULES = (
     "pbd.cli._scene",  # scene render, scene check
     "pbd.cli._plan",  # render-plan
     "pbd.cli._synth",  # synth
+    "pbd.cli._ingest",  # ingest
 )
 
 

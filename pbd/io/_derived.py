@@ -38,18 +38,9 @@ from pbd.io._records import ForceStream, Gap, JointStream, PoseStream, SyncedStr
 from pbd.io._schemas import validate_message
 from pbd.io._writer import (
     JsonMcapWriter,
-    force_messages,
-    joint_angle_messages,
     ns_from_seconds,
-    pose_messages,
-    stamps,
-    transform_dict,
 )
 from pbd.spatial import check_transform, pq_from_transform, transform_from_pq
-
-
-def _vec(a: Sequence[float]) -> dict[str, float]:
-    return {"x": a[0], "y": a[1], "z": a[2]}
 
 
 @dataclass(frozen=True)
@@ -174,7 +165,6 @@ def write_derived(
     """
     m = synced.times.shape[0]
     ns = ns_from_seconds(synced.times, synced.time_origin_ns)
-    ts = stamps(ns)
     tips = {k: check_transform(v) for k, v in (fingertips or {}).items()}
     for k, v in tips.items():
         if v.shape != (m, 4, 4):
@@ -213,6 +203,19 @@ def write_derived(
         },
         **dict(metadata or {}),
     }
+    for what, arr in (
+        *((f"fingertips[{k!r}]", v) for k, v in tips.items()),
+        *((f"velocities[{k!r}]", v) for k, v in vels.items()),
+        *(
+            ()
+            if contacts is None
+            else (("contacts", np.c_[contacts.p1, contacts.n1, contacts.p2, contacts.n2]),)
+        ),
+        *((("contacts.dx", contacts.dx[:, None]),) if contacts is not None else ()),
+    ):
+        _check_finite(arr, what)
+    sec, nsec = np.divmod(ns, 1_000_000_000)
+    stamp_cols = [sec.tolist(), nsec.tolist()]
     with JsonMcapWriter(path, time_origin_ns=synced.time_origin_ns) as w:
         w.add_metadata("pbd.derived", info)
         for name, rec in synced.metadata.items():
@@ -225,104 +228,148 @@ def write_derived(
                 "application/yaml" if name.endswith(".yaml") else "application/octet-stream",
             )
         for side, s in synced.wrists.items():
-            w.write_messages(
-                f"/synced/{side}/wrist",
-                "foxglove.PoseInFrame",
-                ns,
-                pose_messages(ns, s.positions, s.quats, s.frame_id),
+            tpl = (
+                f'{{{_TS},"frame_id":{_js(s.frame_id)},"pose":{{"position":{_XYZ},'
+                f'"orientation":{_XYZW}}}}}'
             )
+            cols = [*stamp_cols, *_cols(s.positions), *_cols(s.quats)]
+            _write_text(w, f"/synced/{side}/wrist", "foxglove.PoseInFrame", ns, tpl, cols)
         for side, s in synced.gloves.items():
             if len(s.names) != 20:
                 raise ValueError(
                     f"glove/{side}: pbd.JointAngles needs 20 joints, got "
                     f"{len(s.names)} (select 20 with the topics table 'joints')"
                 )
-            w.write_messages(
-                f"/synced/{side}/joints",
-                "pbd.JointAngles",
-                ns,
-                joint_angle_messages(ns, side, s.names, s.positions, f"{side}_hand"),
+            tpl = (
+                f'{{{_TS},"frame_id":{_js(f"{side}_hand")},"side":{_js(side)},'
+                f'"names":{_js(list(s.names))},"positions":{_arr(20)}}}'
             )
+            cols = [*stamp_cols, *_cols(s.positions)]
+            _write_text(w, f"/synced/{side}/joints", "pbd.JointAngles", ns, tpl, cols)
         for side, s in synced.forces.items():
-            w.write_messages(
-                f"/synced/{side}/forces",
-                "pbd.FingertipForces",
-                ns,
-                force_messages(ns, side, s.fingers, s.forces),
+            tpl = (
+                f'{{{_TS},"side":{_js(side)},"fingers":{_js(list(s.fingers))},'
+                f'"forces":{_arr(len(s.fingers))}}}'
             )
+            cols = [*stamp_cols, *_cols(s.forces)]
+            _write_text(w, f"/synced/{side}/forces", "pbd.FingertipForces", ns, tpl, cols)
         if synced.objects:
-            cols = [
-                (oid, s.frame_id, s.positions.tolist(), s.quats.tolist())
-                for oid, s in synced.objects.items()
-            ]
-            msgs = [
-                {"transforms": [transform_dict(t, par, oid, p[i], q[i]) for oid, par, p, q in cols]}
-                for i, t in enumerate(ts)
-            ]
-            w.write_messages("/synced/objects", "foxglove.FrameTransforms", ns, msgs)
-        masks = np.column_stack([synced.valid[k] for k in keys]).tolist() if keys else [[]] * m
-        w.write_messages(
-            "/synced/valid",
-            "pbd.StreamValidity",
-            ns,
-            [{"timestamp": t, "streams": keys, "valid": v} for t, v in zip(ts, masks, strict=True)],
-        )
+            frames = [(s.frame_id, oid, s.positions, s.quats) for oid, s in synced.objects.items()]
+            _write_transforms(w, "/synced/objects", ns, stamp_cols, frames)
+        masks = [np.where(synced.valid[k], "true", "false").tolist() for k in keys]
+        tpl = f'{{{_TS},"streams":{_js(keys)},"valid":[{",".join(["%s"] * len(keys))}]}}'
+        _write_text(w, "/synced/valid", "pbd.StreamValidity", ns, tpl, [*stamp_cols, *masks])
         if tips:
-            pq = {k: pq_from_transform(v) for k, v in tips.items()}
-            cols2 = [(k, p.tolist(), q.tolist()) for k, (p, q) in pq.items()]
-            msgs = [
-                {"transforms": [transform_dict(t, "world", k, p[i], q[i]) for k, p, q in cols2]}
-                for i, t in enumerate(ts)
-            ]
-            w.write_messages("/derived/fingertips", "foxglove.FrameTransforms", ns, msgs)
+            frames = [("world", k, *pq_from_transform(v)) for k, v in tips.items()]
+            _write_transforms(w, "/derived/fingertips", ns, stamp_cols, frames)
         if contacts is not None:
-            w.write_messages(
-                "/derived/contacts", "pbd.Contacts", ns, _contact_messages(contacts, ts)
-            )
+            _write_contacts(w, contacts, ns, stamp_cols)
         for side, g in grasps.items():
-            w.write_messages(
-                f"/derived/{side}/grasp",
-                "pbd.GraspClass",
-                ns,
-                [
-                    {"timestamp": t, "side": side, "grasp": str(c)}
-                    for t, c in zip(ts, g, strict=True)
-                ],
-            )
+            labels = {c: _js(str(c)) for c in set(g)}
+            tpl = f'{{{_TS},"side":{_js(side)},"grasp":%s}}'
+            cols = [*stamp_cols, [labels[c] for c in g]]
+            _write_text(w, f"/derived/{side}/grasp", "pbd.GraspClass", ns, tpl, cols)
         for k, v in vels.items():
-            w.write_messages(
-                f"/derived/velocity/{k}",
-                "pbd.Velocity",
-                ns,
-                [
-                    {"timestamp": t, "stream": k, "values": row}
-                    for t, row in zip(ts, v.tolist(), strict=True)
-                ],
-            )
+            tpl = f'{{{_TS},"stream":{_js(k)},"values":{_arr(v.shape[1])}}}'
+            cols = [*stamp_cols, *_cols(v)]
+            _write_text(w, f"/derived/velocity/{k}", "pbd.Velocity", ns, tpl, cols)
 
 
-def _contact_messages(c: Contacts, ts: list[dict[str, int]]) -> list[dict[str, Any]]:
-    bounds = np.searchsorted(c.step, np.arange(len(ts) + 1))
-    p1, n1, p2, n2, dx = c.p1.tolist(), c.n1.tolist(), c.p2.tolist(), c.n2.tolist(), c.dx.tolist()
-    return [
-        {
-            "timestamp": t,
-            "frame_id": "world",
-            "contacts": [
-                {
-                    "o1": c.o1[j],
-                    "p1": _vec(p1[j]),
-                    "n1": _vec(n1[j]),
-                    "o2": c.o2[j],
-                    "p2": _vec(p2[j]),
-                    "n2": _vec(n2[j]),
-                    "dx": dx[j],
-                }
-                for j in range(bounds[i], bounds[i + 1])
-            ],
-        }
-        for i, t in enumerate(ts)
+# Messages are produced from text templates (``%d`` integers, ``%r`` floats, ``%s`` pre-encoded
+# JSON strings) instead of ``json.dumps`` of dicts: ``repr`` of a Python float is exactly what
+# ``json`` writes (the shortest round-trip form), so the bytes are the same JSON, produced
+# several times faster (DESIGN §4.2: ingest of a 20 s demonstration within 2 s).
+_TS = '"timestamp":{"sec":%d,"nsec":%d}'
+_XYZ = '{"x":%r,"y":%r,"z":%r}'
+_XYZW = '{"x":%r,"y":%r,"z":%r,"w":%r}'
+
+
+def _js(v: Any) -> str:
+    """A constant as JSON text, with any ``%`` escaped for use inside a template."""
+    return json.dumps(v, separators=(",", ":")).replace("%", "%%")
+
+
+def _arr(k: int) -> str:
+    return "[" + ",".join(["%r"] * k) + "]"
+
+
+def _cols(a: ArrayLike) -> list[list[float]]:
+    """Columns of an (m, k) array as lists of Python floats."""
+    return np.asarray(a, dtype=np.float64).T.tolist()
+
+
+def _check_finite(a: ArrayLike, what: str) -> None:
+    a = np.asarray(a, dtype=np.float64)
+    if a.size == 0:
+        return
+    bad = ~np.isfinite(a.reshape(a.shape[0], -1)).all(axis=1)
+    if bad.any():
+        raise ValueError(f"{what}: non-finite value at row {int(np.flatnonzero(bad)[0])}")
+
+
+def _write_text(
+    w: JsonMcapWriter,
+    topic: str,
+    schema: str,
+    ns: NDArray[np.int64],
+    template: str,
+    columns: Sequence[Sequence[Any]],
+) -> None:
+    """One message per clock tick: ``template % row`` over the rows of ``columns``."""
+    _add_raw(w, topic, schema, ns, [template % row for row in zip(*columns, strict=True)])
+
+
+def _add_raw(
+    w: JsonMcapWriter, topic: str, schema: str, ns: NDArray[np.int64], texts: Sequence[str]
+) -> None:
+    cid = w.add_channel(topic, schema)
+    add = w._writer.add_message  # the encoded messages bypass JsonMcapWriter.write_messages
+    for t, text in zip(ns.tolist(), texts, strict=True):
+        add(channel_id=cid, log_time=t, publish_time=t, data=text.encode())
+
+
+def _write_transforms(
+    w: JsonMcapWriter,
+    topic: str,
+    ns: NDArray[np.int64],
+    stamp_cols: list[list[int]],
+    frames: Sequence[tuple[str, str, NDArray[np.float64], NDArray[np.float64]]],
+) -> None:
+    """``foxglove.FrameTransforms``: each frame ``(parent, child, p (m, 3), q (m, 4))`` per tick."""
+    blocks, cols = [], []
+    for parent, child, p, q in frames:
+        blocks.append(
+            f'{{{_TS},"parent_frame_id":{_js(parent)},"child_frame_id":{_js(child)},'
+            f'"translation":{_XYZ},"rotation":{_XYZW}}}'
+        )
+        cols += [*stamp_cols, *_cols(p), *_cols(q)]
+    tpl = '{"transforms":[' + ",".join(blocks) + "]}"
+    _write_text(w, topic, "foxglove.FrameTransforms", ns, tpl, cols)
+
+
+def _write_contacts(
+    w: JsonMcapWriter, c: Contacts, ns: NDArray[np.int64], stamp_cols: list[list[int]]
+) -> None:
+    """``pbd.Contacts``: the pairs of each tick (possibly none)."""
+    names = {n: json.dumps(n) for n in {*c.o1, *c.o2}}
+    tpl = f'{{"o1":%s,"p1":{_XYZ},"n1":{_XYZ},"o2":%s,"p2":{_XYZ},"n2":{_XYZ},"dx":%r}}'
+    cols = [
+        [names[n] for n in c.o1],
+        *_cols(c.p1),
+        *_cols(c.n1),
+        [names[n] for n in c.o2],
+        *_cols(c.p2),
+        *_cols(c.n2),
+        c.dx.tolist(),
     ]
+    items = [tpl % row for row in zip(*cols, strict=True)]
+    bounds = np.searchsorted(c.step, np.arange(ns.size + 1)).tolist()
+    head = "{" + _TS + ',"frame_id":"world","contacts":['
+    texts = [
+        head % st + ",".join(items[bounds[i] : bounds[i + 1]]) + "]}"
+        for i, st in enumerate(zip(*stamp_cols, strict=True))
+    ]
+    _add_raw(w, "/derived/contacts", "pbd.Contacts", ns, texts)
 
 
 def read_derived(path: str | os.PathLike[str]) -> DerivedStreams:
@@ -354,7 +401,7 @@ def read_derived(path: str | os.PathLike[str]) -> DerivedStreams:
     if "pbd.derived" not in metadata:
         raise RecordingError("missing metadata record pbd.derived", file=p)
     info = metadata["pbd.derived"]
-    msgs = {t: [json.loads(b) for b in v] for t, v in data.items()}
+    msgs = {t: _decode_all(v, p, t) for t, v in data.items()}
     for t, v in msgs.items():
         if v:
             err = validate_message(schemas[t], v[0])
@@ -448,6 +495,26 @@ def read_derived(path: str | os.PathLike[str]) -> DerivedStreams:
         path=info["source_path"],
     )
     return DerivedStreams(synced, tips, contacts, grasps, vel, metadata)
+
+
+def _decode_all(blobs: list[bytes], path: str, topic: str) -> list[Any]:
+    """JSON-decode the messages of one channel (as one array: one parser call, not thousands)."""
+    try:
+        out = json.loads(b"[" + b",".join(blobs) + b"]")
+        if len(out) == len(blobs):
+            return out
+    except (json.JSONDecodeError, UnicodeDecodeError):
+        pass
+    for i, b in enumerate(blobs):  # find the culprit (or a blob holding several values)
+        try:
+            json.loads(b)
+        except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+            raise RecordingError(
+                f"message {i} is not JSON ({exc})", file=path, where=f"channel {topic}"
+            ) from exc
+    raise RecordingError(
+        "messages are not one JSON value each", file=path, where=f"channel {topic}"
+    )
 
 
 def _transforms(v: list[Any], topic: str, clock_ns: NDArray[np.int64], path: str):
