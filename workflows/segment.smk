@@ -1,0 +1,19 @@
+# Stage segment (DESIGN.md §5; thesis §4.1.3, §4.2.1): pauses of every initial demonstration,
+# reference and rejected demos -> results/<task>/segment/segmentation.yaml.
+# demo_ids() comes from workflows/common.smk; the first demo is the reference.
+
+
+rule segment:
+    input:
+        lambda wildcards: [
+            f"results/{wildcards.task}/ingest/initial/{d}.mcap"
+            for d in demo_ids(wildcards.task, "initial")
+        ],
+    output:
+        "results/{task}/segment/segmentation.yaml",
+    log:
+        "results/{task}/logs/segment.log",
+    conda:
+        "envs/pbd.yaml"
+    shell:
+        "python -m stages.segment {input} --out {output} > {log} 2>&1"
