@@ -1,0 +1,355 @@
+"""Shared machinery of the region types: parameter checks, frames, angles, 2-D distances, fitting.
+
+Nothing here is public; the region classes re-use it so each closed form is written once.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.optimize import minimize
+
+from pbd._errors import ValidationError
+from pbd.spatial import matrix_from_rotvec, rotvec_from_matrix
+
+TWO_PI = 2.0 * math.pi
+#: Fits keep the centre / axis / apex within this many data extents of the centroid: farther
+#: away a sector degenerates into a numerically poor stand-in for a box or a cylinder.
+MAX_REACH = 10.0
+
+#: Relative tolerance by which fitted parameters are widened so that the training points are
+#: contained despite floating-point rounding in the local-frame transform.
+FIT_RTOL = 1e-9
+
+
+# --------------------------------------------------------------------------------------------
+# dict parsing (pbd.regions.from_dict): explicit keys, floats only, errors name the key path
+# --------------------------------------------------------------------------------------------
+
+
+def check_keys(d: Mapping[str, Any], required: Iterable[str], path: str, optional=()) -> None:
+    """Raise :class:`ValidationError` for missing or unknown keys of a region dict."""
+    if not isinstance(d, Mapping):
+        raise ValidationError(f"expected a mapping, got {type(d).__name__}", where=path)
+    req = set(required) | {"type"}
+    allowed = req | set(optional)
+    for key in sorted(req - set(d)):
+        raise ValidationError("missing key", where=f"{path}.{key}")
+    for key in sorted(set(d) - allowed, key=str):
+        raise ValidationError("unknown key", where=f"{path}.{key}")
+
+
+def as_vector(value: Any, path: str, length: int | None = None) -> NDArray[np.float64]:
+    """A list of finite floats of the given length, or a :class:`ValidationError` at ``path``."""
+    if isinstance(value, str | bytes | Mapping) or not isinstance(value, Sequence | np.ndarray):
+        raise ValidationError(f"expected a list of numbers, got {type(value).__name__}", where=path)
+    try:
+        a = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValidationError("expected a list of numbers", where=path) from None
+    if a.ndim != 1 or (length is not None and a.shape[0] != length):
+        want = f"{length} numbers" if length is not None else "a flat list"
+        raise ValidationError(f"expected {want}, got shape {list(a.shape)}", where=path)
+    if not np.all(np.isfinite(a)):
+        raise ValidationError("values must be finite", where=path)
+    return a
+
+
+def as_matrix(value: Any, path: str, cols: int | None = None) -> NDArray[np.float64]:
+    """A list of equal-length lists of finite floats ``(m, cols)``."""
+    if isinstance(value, str | bytes | Mapping) or not isinstance(value, Sequence | np.ndarray):
+        raise ValidationError(f"expected a list of lists, got {type(value).__name__}", where=path)
+    try:
+        a = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValidationError(
+            "expected a list of equal-length lists of numbers", where=path
+        ) from None
+    if a.ndim != 2 or a.shape[0] == 0 or (cols is not None and a.shape[1] != cols):
+        want = f"(m, {cols})" if cols is not None else "(m, k)"
+        raise ValidationError(f"expected shape {want}, got {list(a.shape)}", where=path)
+    if not np.all(np.isfinite(a)):
+        raise ValidationError("values must be finite", where=path)
+    return a
+
+
+def as_scalar(value: Any, path: str, minimum: float | None = None) -> float:
+    """A finite float (bool rejected), optionally ``>= minimum``."""
+    if isinstance(value, bool) or not isinstance(value, int | float | np.floating | np.integer):
+        raise ValidationError(f"expected a number, got {type(value).__name__}", where=path)
+    v = float(value)
+    if not math.isfinite(v):
+        raise ValidationError("value must be finite", where=path)
+    if minimum is not None and v < minimum:
+        raise ValidationError(f"must be >= {minimum}", where=path)
+    return v
+
+
+def as_range(value: Any, path: str, names: tuple[str, str]) -> tuple[float, float]:
+    """A ``[lo, hi]`` pair with ``lo <= hi``."""
+    a = as_vector(value, path, 2)
+    if a[0] > a[1]:
+        raise ValidationError(f"{names[0]} must be <= {names[1]}", where=path)
+    return float(a[0]), float(a[1])
+
+
+def as_angle_range(value: Any, path: str) -> tuple[float, float]:
+    """An azimuth range ``[a0, a1]`` with ``0 <= a1 - a0 <= 2 pi`` (tiny overshoot clipped)."""
+    a0, a1 = as_range(value, path, ("a0", "a1"))
+    if a1 - a0 > TWO_PI * (1 + 1e-12):
+        raise ValidationError("a1 - a0 must be <= 2*pi", where=path)
+    return a0, a1
+
+
+def floats(a: ArrayLike) -> list:
+    """Nested plain-float lists for YAML."""
+    return np.asarray(a, dtype=np.float64).tolist()
+
+
+# --------------------------------------------------------------------------------------------
+# frames
+# --------------------------------------------------------------------------------------------
+
+
+class Frame:
+    """A local frame ``y = R^T (x - center)`` with the rotation stored as a rotation vector.
+
+    The rotation vector given is kept verbatim (``to_dict`` round-trips bit for bit); ``R`` is
+    derived from it once.
+    """
+
+    __slots__ = ("R", "center", "rotvec")
+
+    def __init__(self, center: ArrayLike, rotation: ArrayLike):
+        self.center = np.array(center, dtype=np.float64).reshape(3)
+        self.rotvec = np.array(rotation, dtype=np.float64).reshape(3)
+        self.R = np.ascontiguousarray(matrix_from_rotvec(self.rotvec))
+
+    def local(self, X: NDArray[np.float64]) -> NDArray[np.float64]:
+        """``(n, 3)`` world points -> ``(n, 3)`` local coordinates (row form of ``R^T (x - c)``)."""
+        return (X - self.center) @ self.R
+
+    def world(self, Y: NDArray[np.float64]) -> NDArray[np.float64]:
+        """``(n, 3)`` local points -> world."""
+        return Y @ self.R.T + self.center
+
+
+def canonical_rotvec(R: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Rotation vector of a proper rotation matrix (det fixed to +1 by flipping the last axis)."""
+    R = np.array(R, dtype=np.float64)
+    if np.linalg.det(R) < 0:
+        R[:, 2] = -R[:, 2]
+    return rotvec_from_matrix(R)
+
+
+def pca_frames(P: NDArray[np.float64]) -> list[NDArray[np.float64]]:
+    """Rotation matrices whose z axis is each principal axis of ``P`` in turn (right-handed)."""
+    Q = P - P.mean(axis=0)
+    _, _, Vt = np.linalg.svd(Q, full_matrices=True)
+    axes = Vt  # rows: principal directions, largest variance first
+    out = []
+    for i in range(3):
+        z = axes[i]
+        x = axes[(i + 1) % 3]
+        y = np.cross(z, x)
+        out.append(np.column_stack([x, y, z]))
+    return out
+
+
+def frame_towards(z: NDArray[np.float64]) -> NDArray[np.float64]:
+    """A right-handed rotation matrix whose third column is the unit vector ``z``."""
+    z = np.asarray(z, dtype=np.float64) / np.linalg.norm(z)
+    helper = np.eye(3)[int(np.argmin(np.abs(z)))]
+    x = np.cross(helper, z)
+    x /= np.linalg.norm(x)
+    return np.column_stack([x, np.cross(z, x), z])
+
+
+def multistart_minimize(
+    fun: Callable[[NDArray[np.float64]], float],
+    starts: Sequence[NDArray[np.float64]],
+    scale: float,
+    maxiter: int = 600,
+    screen_iter: int = 120,
+    keep: int = 2,
+) -> NDArray[np.float64]:
+    """Best local minimum of ``fun`` from several starts (derivative-free).
+
+    Every start gets a short Nelder–Mead run (``screen_iter`` iterations); the ``keep`` best
+    are refined by a full Nelder–Mead run and the winner by Powell. The thesis optimises the
+    orientation with Rosenbrock's method [86]; Nelder–Mead and Powell are equally
+    derivative-free and ship with scipy. ``scale`` sets the initial simplex size.
+    """
+
+    def nm(x0, iters):
+        x0 = np.asarray(x0, dtype=np.float64)
+        simplex = np.vstack([x0, x0 + scale * np.eye(x0.size)])
+        opts = {"initial_simplex": simplex, "maxiter": iters, "xatol": 1e-7, "fatol": 1e-12}
+        return minimize(fun, x0, method="Nelder-Mead", options=opts)
+
+    screened = sorted((nm(x0, screen_iter) for x0 in starts), key=lambda r: r.fun)
+    best_x, best_f = screened[0].x, float(screened[0].fun)
+    for r in screened[:keep]:
+        res = nm(r.x, maxiter)
+        if res.fun < best_f:
+            best_x, best_f = res.x, float(res.fun)
+    res = minimize(fun, best_x, method="Powell", options={"maxiter": maxiter, "xtol": 1e-6})
+    if res.fun < best_f:
+        best_x = res.x
+    return np.asarray(best_x, dtype=np.float64)
+
+
+def rotate_small(R0: NDArray[np.float64], r: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``R(r) @ R0``: the optimisation variable is a rotation vector relative to a start frame."""
+    return matrix_from_rotvec(r) @ R0
+
+
+# --------------------------------------------------------------------------------------------
+# angles
+# --------------------------------------------------------------------------------------------
+
+
+def within(Y: NDArray[np.float64], lo: NDArray[np.float64], hi: NDArray[np.float64]):
+    """``lo <= Y <= hi`` on every column, ``(n, k) -> (n,)``.
+
+    Column by column: numpy's ``all(axis=1)`` over a few columns is ~5x slower.
+    """
+    ok = Y[:, 0] >= lo[0]
+    ok &= Y[:, 0] <= hi[0]
+    for j in range(1, Y.shape[1]):  # loop over the k coordinates, not the points
+        ok &= Y[:, j] >= lo[j]
+        ok &= Y[:, j] <= hi[j]
+    return ok
+
+
+def in_arc(phi: NDArray[np.float64], a0: float, width: float) -> NDArray[np.bool_]:
+    """``phi`` lies on the arc ``[a0, a0 + width]`` (mod 2 pi); ``width >= 2 pi`` is everything."""
+    if width >= TWO_PI:
+        return np.ones(phi.shape, dtype=bool)
+    return np.mod(phi - a0, TWO_PI) <= width
+
+
+def covering_arc(phi: NDArray[np.float64]) -> tuple[float, float]:
+    """Smallest arc ``(a0, width)`` holding all angles ``phi`` (opposite the largest gap)."""
+    if phi.size == 0:
+        return 0.0, 0.0
+    s = np.sort(np.mod(phi, TWO_PI))
+    gaps = np.diff(np.concatenate([s, [s[0] + TWO_PI]]))
+    j = int(np.argmax(gaps))
+    a0 = s[(j + 1) % s.size]
+    width = TWO_PI - gaps[j]
+    return float(a0), float(max(width, 0.0))
+
+
+# --------------------------------------------------------------------------------------------
+# 2-D distances (used by cylinder, sphere and cone through their rotational symmetry)
+# --------------------------------------------------------------------------------------------
+
+
+def ray_segment_nearest(
+    u: NDArray[np.float64], v: NDArray[np.float64], a: float, r0: float, r1: float
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Nearest point to ``(u, v)`` on the segment ``{s (cos a, sin a): r0 <= s <= r1}``."""
+    ca, sa = math.cos(a), math.sin(a)
+    s = np.clip(u * ca + v * sa, r0, r1)
+    return s * ca, s * sa
+
+
+def annular_sector_nearest(
+    u: NDArray[np.float64],
+    v: NDArray[np.float64],
+    r0: float,
+    r1: float,
+    a0: float,
+    width: float,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Exact nearest point of the planar annular sector ``r0 <= |p| <= r1``, angle in the arc.
+
+    If the point's angle lies on the arc the nearest point is on the same ray (radius clipped);
+    otherwise it lies on one of the two bounding radial segments, because the arcs' nearest
+    points are then their end points.
+    """
+    rho = np.hypot(u, v)
+    phi = np.arctan2(v, u)
+    ok = in_arc(phi, a0, width)
+    rc = np.clip(rho, r0, r1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        scale = np.where(rho > 0, rc / np.where(rho > 0, rho, 1.0), 0.0)
+    nu, nv = u * scale, v * scale
+    # rho == 0 on the arc: any direction on the arc is nearest; take a0.
+    zero = rho == 0
+    if np.any(zero):
+        nu = np.where(zero, r0 * math.cos(a0), nu)
+        nv = np.where(zero, r0 * math.sin(a0), nv)
+    if width >= TWO_PI or np.all(ok):
+        return nu, nv
+    pu, pv = ray_segment_nearest(u, v, a0, r0, r1)
+    qu, qv = ray_segment_nearest(u, v, a0 + width, r0, r1)
+    take_p = (pu - u) ** 2 + (pv - v) ** 2 <= (qu - u) ** 2 + (qv - v) ** 2
+    su = np.where(take_p, pu, qu)
+    sv = np.where(take_p, pv, qv)
+    return np.where(ok, nu, su), np.where(ok, nv, sv)
+
+
+def polygon_nearest(
+    u: NDArray[np.float64], v: NDArray[np.float64], V: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]:
+    """Nearest point of a convex polygon with counter-clockwise vertices ``V`` ``(m, 2)``.
+
+    Returns the nearest point and whether ``(u, v)`` is inside (then it is its own nearest).
+    """
+    m = V.shape[0]
+    x, y = V[:, 0], V[:, 1]
+    area2 = float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
+    extent = float(np.abs(V).max()) if V.size else 0.0
+    # a degenerate (segment or point) polygon has no interior: only edge distances count
+    inside = np.full(u.shape, area2 > 1e-14 * max(extent * extent, 1e-300))
+    best = np.full(u.shape, np.inf)
+    bu = np.array(u, dtype=np.float64, copy=True)
+    bv = np.array(v, dtype=np.float64, copy=True)
+    nu, nv = bu.copy(), bv.copy()
+    for i in range(m):  # loop over the (four) edges, vectorised over points
+        (x0, y0), (x1, y1) = V[i], V[(i + 1) % m]
+        ex, ey = x1 - x0, y1 - y0
+        L2 = ex * ex + ey * ey
+        cross = ex * (v - y0) - ey * (u - x0)
+        inside &= cross >= -1e-15 * max(L2, 1e-300)
+        t = np.clip(((u - x0) * ex + (v - y0) * ey) / L2, 0.0, 1.0) if L2 > 0 else 0.0
+        cu, cv = x0 + t * ex, y0 + t * ey
+        d2 = (cu - u) ** 2 + (cv - v) ** 2
+        closer = d2 < best
+        best = np.where(closer, d2, best)
+        nu = np.where(closer, cu, nu)
+        nv = np.where(closer, cv, nv)
+    nu = np.where(inside, bu, nu)
+    nv = np.where(inside, bv, nv)
+    return nu, nv, inside
+
+
+# --------------------------------------------------------------------------------------------
+# Monte Carlo
+# --------------------------------------------------------------------------------------------
+
+#: Seed of every Monte Carlo estimate in pbd.regions (volumes and areas without closed form),
+#: so the same region always reports the same number.
+MC_SEED = 20130101
+MC_SAMPLES = 200_000
+
+
+def rng_from(rng: np.random.Generator | int | None) -> np.random.Generator:
+    """A Generator from a Generator, a seed or None (fresh entropy)."""
+    if isinstance(rng, np.random.Generator):
+        return rng
+    return np.random.default_rng(rng)
+
+
+def check_n(n: int) -> int:
+    """Sample count as a non-negative int."""
+    n = int(n)
+    if n < 0:
+        raise ValueError(f"n must be >= 0, got {n}")
+    return n

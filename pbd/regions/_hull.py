@@ -1,0 +1,401 @@
+"""Convex hull of points, optionally dilated by a margin (thesis §3.1.3, Eq. 3.40–3.42)."""
+
+from __future__ import annotations
+
+import math
+from typing import Any, ClassVar
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.spatial import ConvexHull as _QHull
+from scipy.spatial import Delaunay, QhullError
+
+from pbd._errors import ValidationError
+from pbd.regions._base import Region
+from pbd.regions._common import (
+    FIT_RTOL,
+    MC_SAMPLES,
+    MC_SEED,
+    as_matrix,
+    as_scalar,
+    check_keys,
+    check_n,
+    floats,
+)
+from pbd.spatial import check_points
+
+_RANK_RTOL = 1e-9
+_CHUNK = 4096
+
+
+def _segments_d2(X: NDArray, A: NDArray, B: NDArray, stable: bool) -> NDArray:
+    """Squared distance of each point ``X`` ``(n, r)`` to the nearest segment ``A_j B_j``.
+
+    ``stable=False`` expands ``|x - a - t d|^2`` into matrix products (fast, but it loses about
+    sqrt(machine eps) of absolute precision at distances near zero); ``stable=True`` forms the
+    differences explicitly ``(n, segments, r)``. Callers pass chunks of points.
+    """
+    D = B - A
+    DD = np.einsum("ij,ij->i", D, D)
+    DD = np.where(DD > 0, DD, 1.0)
+    if stable:
+        XA = X[:, None, :] - A[None, :, :]
+        t = np.clip(np.einsum("nsr,sr->ns", XA, D) / DD, 0.0, 1.0)
+        R = XA - t[:, :, None] * D[None, :, :]
+        return np.einsum("nsr,nsr->ns", R, R).min(axis=1)
+    XD = X @ D.T - np.einsum("ij,ij->i", A, D)
+    t = np.clip(XD / DD, 0.0, 1.0)
+    XX = np.einsum("ij,ij->i", X, X)[:, None]
+    d2 = XX - 2 * (X @ A.T) + np.einsum("ij,ij->i", A, A) - 2 * t * XD + t * t * DD
+    return np.maximum(d2.min(axis=1), 0.0)
+
+
+class _Facets3:
+    """Triangulated boundary in R^3: exact point–surface distance (facet interiors + edges)."""
+
+    def __init__(self, V: NDArray, simplices: NDArray, normals: NDArray, offsets: NDArray):
+        self.N, self.b = normals, offsets
+        A, B, C = V[simplices[:, 0]], V[simplices[:, 1]], V[simplices[:, 2]]
+        # inside-triangle test of the projection: sign of (n x e_j) . (x - v_j) per edge
+        self.Q = [np.cross(normals, B - A), np.cross(normals, C - B), np.cross(normals, A - C)]
+        self.q = [np.einsum("ij,ij->i", Q, P) for Q, P in zip(self.Q, (A, B, C), strict=True)]
+        e = np.sort(
+            np.vstack([simplices[:, [0, 1]], simplices[:, [1, 2]], simplices[:, [2, 0]]]), 1
+        )
+        e = np.unique(e, axis=0)
+        self.EA, self.EB = V[e[:, 0]], V[e[:, 1]]
+
+    def d2(self, X: NDArray, stable: bool) -> NDArray:
+        plane = X @ self.N.T + self.b
+        s = [X @ Q.T - q for Q, q in zip(self.Q, self.q, strict=True)]
+        inside = ((s[0] >= 0) & (s[1] >= 0) & (s[2] >= 0)) | (
+            (s[0] <= 0) & (s[1] <= 0) & (s[2] <= 0)
+        )
+        face = np.where(inside, plane * plane, np.inf).min(axis=1)
+        return np.minimum(face, _segments_d2(X, self.EA, self.EB, stable))
+
+
+def _simplices(V: NDArray) -> tuple[NDArray, NDArray]:
+    """Delaunay simplices of ``V`` ``(s, k + 1, k)`` and their selection probabilities ``(s,)``."""
+    S = V[Delaunay(V).simplices]
+    vol = np.abs(np.linalg.det(S[:, 1:] - S[:, :1]))
+    return S, vol / vol.sum()
+
+
+def _simplex_sample(
+    V: NDArray, n: int, rng: np.random.Generator, table: tuple[NDArray, NDArray] | None = None
+) -> NDArray:
+    """Uniform points in the hull of ``V`` ``(m, k)``: a Delaunay simplex drawn with probability
+    proportional to its volume, then Dirichlet(1, ..., 1) barycentric weights inside it."""
+    S, p = table if table is not None else _simplices(V)
+    j = rng.choice(len(S), size=n, p=p)
+    w = rng.dirichlet(np.ones(V.shape[1] + 1), size=n)
+    return np.einsum("nj,njk->nk", w, S[j])
+
+
+class ConvexHull(Region):
+    """Convex hull of points dilated by ``margin`` (Eq. 3.40–3.42; Qhull via scipy).
+
+    The region is every point within ``margin >= 0`` of the hull of ``points``. Only the extreme
+    points are stored. A degenerate hull (points on a plane, a line or one point; rank found by
+    SVD) is allowed when ``margin > 0``: it is handled in its affine subspace.
+
+    Parameters
+    ----------
+    points : array_like, shape (m, k)
+        Points whose hull is taken (m).
+    margin : float
+        Dilation radius (m).
+
+    Notes
+    -----
+    ``distance`` is exact when the hull's affine dimension ``r <= 3`` (any ambient ``k``): the
+    component orthogonal to the affine subspace plus the in-subspace distance to the nearest
+    facet triangle, edge or end point, minus the margin. For ``r >= 4`` it is the Eq. 3.41
+    half-space bound ``max(0, max_i(n_i . x + b_i) - margin)``, a lower bound, and ``contains``
+    then tests the facet-offset polytope (a superset of the dilation when ``margin > 0``).
+    ``sample`` is uniform: with ``margin = 0`` a Delaunay simplex is drawn with probability
+    proportional to its volume and a point inside it from Dirichlet(1, ..., 1) barycentric
+    weights (the thesis's Eq. 3.42 weights over all extreme points are not uniform); with
+    ``margin > 0`` by rejection: full-rank hulls propose from the hull scaled about an interior
+    point (which holds the dilation; acceptance near 1 for small margins), degenerate ones from
+    the margin-padded bounding box in the principal frame.
+    ``volume`` / ``surface_area``: Qhull for ``margin = 0``; the Steiner formula
+    ``V + 2 V2 m + pi V1 m^2 + 4/3 pi m^3`` (and its derivative) for ``k <= 3``, exact for any
+    margin and rank; otherwise the volume is a Monte Carlo estimate with a fixed seed and the
+    surface the undilated Qhull area (a lower bound; twice the facet volume if degenerate).
+    """
+
+    kind: ClassVar[str] = "convex_hull"
+
+    def __init__(self, points: ArrayLike, margin: float = 0.0):
+        P = check_points(points)
+        if P.shape[0] == 0:
+            raise ValueError("convex hull needs at least one point")
+        self.margin = float(margin)
+        if not self.margin >= 0:
+            raise ValueError(f"margin must be >= 0, got {margin}")
+        self._k = P.shape[1]
+        self._table: tuple[NDArray, NDArray] | None = None  # Delaunay cache for sampling
+        self._mu = P.mean(axis=0)
+        Q = P - self._mu
+        _, s, Vt = np.linalg.svd(Q, full_matrices=True)
+        smax = float(s[0]) if s.size else 0.0
+        r = int(np.sum(s > _RANK_RTOL * max(smax, 1e-300))) if smax > 0 else 0
+        self._frame = Vt  # rows: principal directions of the points
+        self._scale = float(np.abs(P).max()) + 1.0
+        self._setup(P, Q, Vt, r)
+        if self.rank < self._k and self.margin == 0:
+            raise ValueError(
+                f"degenerate convex hull (affine dimension {self.rank} < {self._k}) "
+                "needs margin > 0"
+            )
+
+    def _setup(self, P: NDArray, Q: NDArray, Vt: NDArray, r: int) -> None:
+        while True:
+            U = Vt[:r].T  # (k, r) basis of the affine hull
+            A = Q @ U
+            if r >= 2:
+                try:
+                    h = _QHull(A)
+                except QhullError:  # nearly degenerate: drop the weakest direction
+                    r -= 1
+                    continue
+                verts = np.sort(h.vertices)
+                self._h = h
+                self._eq = h.equations  # (F, r + 1), unit outward normals
+                self._vol_r, self._area_r = float(h.volume), float(h.area)
+            elif r == 1:
+                verts = np.unique([int(np.argmin(A[:, 0])), int(np.argmax(A[:, 0]))])
+                self._iv = (float(A[:, 0].min()), float(A[:, 0].max()))
+                self._vol_r, self._area_r = self._iv[1] - self._iv[0], 2.0
+            else:
+                verts = np.array([0])
+                self._vol_r, self._area_r = 0.0, 0.0
+            break
+        self.rank = r
+        self._U = U
+        self.points = np.ascontiguousarray(P[verts])
+        if r == 2:
+            V = self._h.points
+            self._segA, self._segB = V[self._h.simplices[:, 0]], V[self._h.simplices[:, 1]]
+        elif r == 3:
+            self._facets = _Facets3(
+                self._h.points, self._h.simplices, self._eq[:, :3], self._eq[:, 3]
+            )
+
+    @property
+    def dim(self) -> int:
+        return self._k
+
+    # ----------------------------------------------------------------------------- geometry
+    def _worst(self, A: NDArray) -> NDArray:
+        """Largest facet violation ``max_i(n_i . a + b_i)`` ``(n,)``, in chunks bounding memory."""
+        N, b = self._eq[:, :-1], self._eq[:, -1]
+        step = max(1, 4_000_000 // N.shape[0])
+        if A.shape[0] <= step:
+            return (A @ N.T + b).max(axis=1)
+        out = np.empty(A.shape[0])
+        for i in range(0, A.shape[0], step):
+            out[i : i + step] = (A[i : i + step] @ N.T + b).max(axis=1)
+        return out
+
+    def _core_distance(self, X: NDArray) -> NDArray:
+        """Distance to the undilated hull ``(n,)`` (exact for rank <= 3, else Eq. 3.41)."""
+        Q = X - self._mu
+        A = Q @ self._U
+        if self.rank < self._k:
+            W = Q - A @ self._U.T
+            w2 = np.einsum("ij,ij->i", W, W)
+        else:
+            w2 = np.zeros(X.shape[0])
+        r = self.rank
+        if r == 0:
+            return np.sqrt(w2)
+        if r == 1:
+            lo, hi = self._iv
+            d = np.maximum(lo - A[:, 0], 0.0) + np.maximum(A[:, 0] - hi, 0.0)
+            return np.sqrt(w2 + d * d)
+        worst = self._worst(A)
+        if r >= 4:
+            return np.sqrt(w2 + np.maximum(worst, 0.0) ** 2)
+        d2 = np.zeros(X.shape[0])
+        # The fast expanded formulas are accurate once the distance exceeds ``near`` (it is at
+        # least ``worst``); points closer to the surface take the stable path.
+        near = 1e-6 * self._scale
+        for stable, sel in ((True, (worst > 0) & (worst <= near)), (False, worst > near)):
+            out = np.flatnonzero(sel)
+            step = 256 if stable else _CHUNK
+            for i in range(0, out.size, step):  # chunks of outside points bound the memory
+                idx = out[i : i + step]
+                if r == 2:
+                    d2[idx] = _segments_d2(A[idx], self._segA, self._segB, stable)
+                else:
+                    d2[idx] = self._facets.d2(A[idx], stable)
+        return np.sqrt(w2 + d2)
+
+    def contains(self, X: ArrayLike, **kw: Any) -> NDArray[np.bool_]:
+        X = check_points(X, self._k)
+        if self.rank == self._k and self._k >= 2:
+            A = (X - self._mu) @ self._U
+            worst = self._worst(A)
+            inside = worst <= self.margin
+            if self.margin == 0 or self.rank >= 4:
+                return inside
+            # only points in the margin band need the exact distance
+            band = np.flatnonzero(inside & (worst > 0))
+            if band.size:
+                inside[band] = self._core_distance(X[band]) <= self.margin
+            return inside
+        return self._core_distance(X) <= self.margin
+
+    def distance(self, X: ArrayLike, **kw: Any) -> NDArray[np.float64]:
+        X = check_points(X, self._k)
+        return np.maximum(self._core_distance(X) - self.margin, 0.0)
+
+    def sample(self, n: int, rng: np.random.Generator, **kw: Any) -> NDArray[np.float64]:
+        n = check_n(n)
+        if self.margin == 0 and self.rank == self._k and self._k >= 2:
+            if self._table is None:
+                self._table = _simplices(self.points)
+            return _simplex_sample(self.points, n, rng, self._table)
+        if self.rank == self._k and self._k >= 2:
+            return self._scaled_rejection(n, rng)[0]
+        if self.margin == 0:  # k == 1 full rank: an interval
+            lo, hi = self._iv
+            return self._mu + rng.uniform(lo, hi, (n, 1)) * self._U.T
+        return self._rejection(n, rng)
+
+    def _scaled_rejection(self, n: int, rng: np.random.Generator) -> tuple[NDArray, float]:
+        """Uniform samples of a full-rank dilated hull and the acceptance rate.
+
+        Proposal: the hull scaled about its vertex mean ``c`` by ``s = 1 + margin / rho``
+        (``rho`` the least facet distance of ``c``), which holds the facet-offset polytope and
+        hence the dilation; the samples that fall in the region are uniform in it.
+        """
+        c = self.points.mean(axis=0)
+        A = ((c - self._mu) @ self._U)[None]
+        rho = float(-(A @ self._eq[:, :-1].T + self._eq[:, -1]).max())
+        s = 1.0 + self.margin / rho
+        if self._table is None:
+            self._table = _simplices(self.points)
+        out, have, tried, batch = [], 0, 0, max(1024, 2 * n)
+        while have < n:
+            X = c + s * (_simplex_sample(self.points, batch, rng, self._table) - c)
+            X = X[self.contains(X)]
+            out.append(X)
+            have += X.shape[0]
+            tried += batch
+            rate = max(have, 1) / tried
+            batch = int(min(200_000, max(1024, 1.2 * (n - have) / rate)))
+        return np.vstack(out)[:n], have / tried
+
+    def _box(self) -> tuple[NDArray, NDArray]:
+        Y = (self.points - self._mu) @ self._frame.T
+        return Y.min(axis=0) - self.margin, Y.max(axis=0) + self.margin
+
+    def _rejection(self, n: int, rng: np.random.Generator) -> NDArray[np.float64]:
+        lo, hi = self._box()
+        out, have, batch = [], 0, max(1024, 2 * n)
+        while have < n:
+            X = rng.uniform(lo, hi, (batch, self._k)) @ self._frame + self._mu
+            X = X[self.contains(X)]
+            out.append(X)
+            have += X.shape[0]
+            rate = max(have, 1) / (batch * len(out))
+            batch = int(min(200_000, max(1024, 1.2 * (n - have) / rate)))
+        return np.vstack(out)[:n]
+
+    @classmethod
+    def fit(cls, points: ArrayLike, *, margin: float | None = None, **opts: Any) -> ConvexHull:
+        """Convex hull of ``points`` ``(n, k)`` (Qhull): the least-area convex set holding them.
+
+        ``margin`` defaults to a relative 1e-9 of the coordinates, so rounding cannot put a
+        training point outside and coplanar data give a valid (thin) region.
+        """
+        P = check_points(points)
+        if margin is None:
+            margin = FIT_RTOL * (1.0 + float(np.abs(P).max()))
+        return cls(P, margin)
+
+    def enlarge(self, eps: float) -> ConvexHull:
+        """The same hull with ``margin + eps``: exactly the union of eps-balls (Minkowski sum)."""
+        eps = float(eps)
+        if eps < 0:
+            raise ValueError(f"eps must be >= 0, got {eps}")
+        return ConvexHull(self.points, self.margin + eps)
+
+    # ---------------------------------------------------------------------------- measures
+    def _intrinsic3(self) -> tuple[float, float, float]:
+        """Intrinsic volumes ``(V3, V2, V1)`` of the undilated hull in R^3."""
+        r = self.rank
+        if r == 3:
+            h = self._h
+            S, nb = h.simplices, h.neighbors
+            N = self._eq[:, :3]
+            theta, length = [], []
+            for m in range(3):  # edge opposite vertex m is shared with neighbour nb[:, m]
+                a, b = h.points[S[:, (m + 1) % 3]], h.points[S[:, (m + 2) % 3]]
+                cosang = np.einsum("ij,ij->i", N, N[nb[:, m]])
+                theta.append(np.arccos(np.clip(cosang, -1.0, 1.0)))
+                length.append(np.linalg.norm(a - b, axis=1))
+            mean_curv = 0.5 * float(np.sum(np.concatenate(theta) * np.concatenate(length)))
+            return self._vol_r, 0.5 * self._area_r, mean_curv / (2 * math.pi)
+        if r == 2:
+            return 0.0, self._vol_r, 0.5 * self._area_r
+        if r == 1:
+            return 0.0, 0.0, self._vol_r
+        return 0.0, 0.0, 0.0
+
+    def volume(self) -> float:
+        m, k = self.margin, self._k
+        if k == 3:
+            V3, V2, V1 = self._intrinsic3()
+            return V3 + 2 * V2 * m + math.pi * V1 * m * m + 4.0 / 3.0 * math.pi * m**3
+        if k == 2:
+            A, L = (self._vol_r, self._area_r) if self.rank == 2 else (0.0, 2 * self._vol_r)
+            return A + L * m + math.pi * m * m
+        if k == 1:
+            return self._vol_r + 2 * m
+        if m == 0:
+            return self._vol_r
+        if self.rank == k:
+            s = self._scaled_rejection(MC_SAMPLES // 10, np.random.default_rng(MC_SEED))[1]
+            grow = 1.0 + m / float(
+                -self._worst(((self.points.mean(0) - self._mu) @ self._U)[None])[0]
+            )
+            return self._vol_r * grow**k * s
+        lo, hi = self._box()
+        rng = np.random.default_rng(MC_SEED)
+        X = rng.uniform(lo, hi, (MC_SAMPLES, k)) @ self._frame + self._mu
+        return float(np.prod(hi - lo) * self.contains(X).mean())
+
+    def surface_area(self) -> float:
+        m, k = self.margin, self._k
+        if k == 3:
+            _, V2, V1 = self._intrinsic3()
+            return 2 * V2 + 2 * math.pi * V1 * m + 4 * math.pi * m * m
+        if k == 2:
+            L = self._area_r if self.rank == 2 else 2 * self._vol_r
+            return L + 2 * math.pi * m
+        if k == 1:
+            return 2.0
+        if self.rank == k:
+            return self._area_r
+        return 2 * self._vol_r if self.rank == k - 1 else 0.0
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"type": self.kind, "points": floats(self.points), "margin": float(self.margin)}
+
+    @classmethod
+    def _from_dict(cls, d: dict[str, Any], path: str) -> ConvexHull:
+        check_keys(d, ("points", "margin"), path)
+        P = as_matrix(d["points"], f"{path}.points")
+        margin = as_scalar(d["margin"], f"{path}.margin", minimum=0.0)
+        try:
+            return cls(P, margin)
+        except ValueError as exc:
+            raise ValidationError(str(exc), where=f"{path}.points") from None
+
+    def __repr__(self) -> str:
+        return f"ConvexHull(dim={self._k}, vertices={len(self.points)}, margin={self.margin:g})"
