@@ -25,8 +25,9 @@ lint: setup
 	$(BIN)/ruff check pbd stages tests benchmarks
 	$(BIN)/ruff format --check pbd stages tests benchmarks
 
+# Rules call `python -m stages.<stage>`: the venv's bin/ goes first on PATH.
 demo: setup
-	$(BIN)/snakemake --cores $(CORES) --config task=$(TASK)
+	PATH="$(CURDIR)/$(BIN):$$PATH" $(BIN)/snakemake --cores $(CORES) --config task=$(TASK)
 
 bench: setup
 	$(BIN)/python benchmarks/regions.py

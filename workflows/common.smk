@@ -18,4 +18,6 @@ def raw_demos(task, set_name):
 
 
 def ingested_demos(task, set_name):
-    return [f"results/{task}/ingest/{set_name}/{d}.mcap" for d in demo_ids(task, set_name)]
+    return [
+        f"results/{task}/ingest/{set_name}/{d}.mcap" for d in demo_ids(task, set_name)
+    ]

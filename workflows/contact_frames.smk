@@ -5,11 +5,8 @@
 
 rule contact_frames:
     input:
-        demos=lambda wildcards: [
-            f"results/{wildcards.task}/ingest/initial/{d}.mcap"
-            for d in demo_ids(wildcards.task, "initial")
-        ],
-        segmentation="results/{task}/segment/segmentation.yaml",
+        demos=lambda wc: ingested_demos(wc.task, "initial"),
+        segmentation=rules.segment.output,
     output:
         "results/{task}/contact_frames/contact_frames.yaml",
     log:

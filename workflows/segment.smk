@@ -5,10 +5,7 @@
 
 rule segment:
     input:
-        lambda wildcards: [
-            f"results/{wildcards.task}/ingest/initial/{d}.mcap"
-            for d in demo_ids(wildcards.task, "initial")
-        ],
+        lambda wc: ingested_demos(wc.task, "initial"),
     output:
         "results/{task}/segment/segmentation.yaml",
     log:

@@ -1,0 +1,19 @@
+# Stage report (DESIGN.md §5): segmentation + preliminary model -> results/<task>/report.md
+# with pictures (segmentation plot, learned regions in the scene).
+
+
+rule report:
+    input:
+        demos=lambda wc: ingested_demos(wc.task, "initial"),
+        segmentation=rules.segment.output,
+        model=rules.deduce.output,
+    output:
+        "results/{task}/report.md",
+    log:
+        "results/{task}/logs/report.log",
+    conda:
+        "envs/pbd.yaml"
+    shell:
+        "python -m stages.report {input.demos} --task {wildcards.task} "
+        "--segmentation {input.segmentation} --model {input.model} "
+        "--summary results/{wildcards.task}/deduce/summary.yaml --out {output} > {log} 2>&1"
