@@ -1,13 +1,16 @@
 """Benchmark of pbd.io: write, read, resample a synthetic 20 s two-hand demonstration.
 
 Streams as in DESIGN §4.1: two wrists and two tactile hands at 100 Hz, two gloves at 90 Hz,
-vision at 15 Hz with 5 objects. Also writes and reads the derived file (§4.2).
+vision at 15 Hz with 5 objects. Also writes and reads the derived file (§4.2, format
+``pbd.derived/2``) with the velocities and the 10 fingertip frames ingest writes.
 
 Usage::
 
     python benchmarks/io.py [--out benchmarks/out/io.csv] [--repeats 3] [--duration 20]
 
-The CSV has one row per (step, repeat): ``step, repeat, seconds, file_bytes, messages``.
+The CSV has one row per (step, repeat): ``step, repeat, seconds, cpu_seconds, file_bytes,
+messages`` (wall and CPU time: the machine is shared, so CPU time is the steadier number;
+``messages`` is the message count of the file the step writes or reads).
 """
 
 from __future__ import annotations
@@ -20,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+from mcap.reader import make_reader
 from scipy.spatial.transform import Rotation
 
 from pbd.io import (
@@ -63,35 +67,55 @@ def write_demo(path: Path, s: dict) -> None:
         w.write_objects(s["tv"], s["objects"])
 
 
+def _fingertips(synced, seed: int) -> dict[str, np.ndarray]:
+    """10 smoothly moving frames (m, 4, 4) standing in for the hand FK of ingest."""
+    rng = np.random.default_rng(seed)
+    t = synced.times
+    out = {}
+    for side in ("left", "right"):
+        for finger in ("thumb", "index", "middle", "ring", "little"):
+            T = np.tile(np.eye(4), (t.size, 1, 1))
+            T[:, :3, :3] = Rotation.from_rotvec(np.outer(t, rng.normal(size=3))).as_matrix()
+            T[:, :3, 3] = 0.05 * np.sin(np.outer(t, rng.uniform(0.5, 2.0, 3))) + [0.3, 0, 0.9]
+            out[f"{side}/{finger}.tip"] = T
+    return out
+
+
+def _messages(path: Path) -> int:
+    with open(path, "rb") as f:
+        return make_reader(f).get_summary().statistics.message_count
+
+
 def run(duration: float, repeats: int, workdir: Path) -> pd.DataFrame:
     s = synth_streams(duration, seed=0)
-    n_msgs = 4 * s["tw"].size + 2 * s["tg"].size + s["tv"].size
     rows = []
     raw, derived = workdir / "demo.mcap", workdir / "derived.mcap"
+
+    def timed(fn, *args, **kw):
+        t0, c0 = time.perf_counter(), time.process_time()
+        out = fn(*args, **kw)
+        return out, time.perf_counter() - t0, time.process_time() - c0
+
     for r in range(repeats):
-        t0 = time.perf_counter()
-        write_demo(raw, s)
-        t1 = time.perf_counter()
-        rec = read_recording(raw)
-        t2 = time.perf_counter()
-        synced = resample(rec)
-        t3 = time.perf_counter()
+        _, w_wr, c_wr = timed(write_demo, raw, s)
+        rec, w_rd, c_rd = timed(read_recording, raw)
+        synced, w_rs, c_rs = timed(resample, rec)
         vel = stream_velocities(synced)
-        write_derived(derived, synced, velocities=vel)
-        t4 = time.perf_counter()
-        read_derived(derived)
-        t5 = time.perf_counter()
+        tips = _fingertips(synced, seed=1)
+        _, w_wd, c_wd = timed(write_derived, derived, synced, fingertips=tips, velocities=vel)
+        _, w_rdd, c_rdd = timed(read_derived, derived)
         raw_b, der_b = raw.stat().st_size, derived.stat().st_size
-        n_der = synced.times.size * (1 + len(synced.streams()) - len(synced.objects) + 1 + len(vel))
+        n_raw, n_der = _messages(raw), _messages(derived)
         rows += [
-            ("write_recording", r, t1 - t0, raw_b, n_msgs),
-            ("read_recording", r, t2 - t1, raw_b, n_msgs),
-            ("resample_100hz", r, t3 - t2, raw_b, n_msgs),
-            ("read_and_resample", r, t3 - t1, raw_b, n_msgs),
-            ("write_derived", r, t4 - t3, der_b, n_der),
-            ("read_derived", r, t5 - t4, der_b, n_der),
+            ("write_recording", r, w_wr, c_wr, raw_b, n_raw),
+            ("read_recording", r, w_rd, c_rd, raw_b, n_raw),
+            ("resample_100hz", r, w_rs, c_rs, raw_b, n_raw),
+            ("read_and_resample", r, w_rd + w_rs, c_rd + c_rs, raw_b, n_raw),
+            ("write_derived", r, w_wd, c_wd, der_b, n_der),
+            ("read_derived", r, w_rdd, c_rdd, der_b, n_der),
         ]
-    return pd.DataFrame(rows, columns=["step", "repeat", "seconds", "file_bytes", "messages"])
+    cols = ["step", "repeat", "seconds", "cpu_seconds", "file_bytes", "messages"]
+    return pd.DataFrame(rows, columns=cols)
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -109,6 +133,7 @@ def main(argv: list[str] | None = None) -> None:
     os.replace(tmp_csv, args.out)
     summary = df.groupby("step", sort=False).agg(
         median_s=("seconds", "median"),
+        median_cpu_s=("cpu_seconds", "median"),
         file_bytes=("file_bytes", "first"),
         messages=("messages", "first"),
     )

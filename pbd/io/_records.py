@@ -53,8 +53,9 @@ class Gap:
         recording's ``time_origin_ns``); the recording's first/last sample time where the gap is
         open-ended.
     reason : str
-        ``"dropout"`` (no samples for longer than the threshold) or ``"nan"`` (samples dropped
-        because they held NaN).
+        ``"dropout"`` (no samples for longer than the threshold), ``"nan"`` (samples dropped
+        because they held NaN) or, in :class:`SyncedStreams`, ``"outside stream"`` (clock ticks
+        before the stream's first or after its last sample).
     """
 
     channel: str
@@ -239,7 +240,8 @@ class SyncedStreams:
         As in :class:`Recording`, every stream sampled at ``times``.
     valid : dict of str to ndarray of bool, shape (m,)
         Per stream key (see :meth:`Recording.streams`): False inside a gap longer than that
-        stream's ``max_gap`` (the values there are interpolated across the gap but not measured).
+        stream's ``max_gap`` (the values there are interpolated across the gap but not measured)
+        and outside the stream's own time range (the values there hold its first / last sample).
     gaps : tuple of Gap
         The flagged gaps (within the clock's span).
     metadata, attachments, missing_modalities, source, path

@@ -2,9 +2,15 @@
 
 Choices (the thesis resamples its sensor streams but gives no details, §4.1.2):
 
-* The clock is uniform at ``rate`` over the overlap of all streams (latest start to earliest
-  end), its first tick snapped up to a multiple of ``1 / rate`` so clocks of demonstrations
-  agree.
+* The clock is uniform at ``rate`` over the span of the wrist streams (earliest wrist sample to
+  latest): the hand trackers define the demonstration, so an object that vision sees late or
+  loses early does not cut the demonstration short. Without wrist streams the clock spans the
+  union of all streams. Its first tick is snapped up to a multiple of ``1 / rate`` so clocks of
+  demonstrations agree.
+* A stream holds its first / last value at ticks before it starts / after it ends. Like a gap
+  between samples (below), such a stretch longer than the stream's ``max_gap`` makes those
+  ticks not valid and is listed as a gap with reason ``"outside stream"``; a shorter one (a
+  15 Hz stream whose last sample is a few ms before the wrists' last) is bridged silently.
 * Positions, joint angles and forces are interpolated linearly, orientations by slerp.
 * A clock tick between two raw samples further apart than the stream's ``max_gap`` is *not
   valid*: the value there is still interpolated across the gap (so downstream arrays have no
@@ -87,23 +93,27 @@ def resample(
     Raises
     ------
     RecordingError
-        If the streams do not overlap in time.
+        If the clock span (see the module docstring) holds no tick of the clock.
     """
     if not rate > 0:
         raise ValueError(f"rate must be positive, got {rate}")
     streams = recording.streams()
     if not streams:
         raise RecordingError("recording has no streams to resample", file=recording.path)
-    lo = max(float(s.times[0]) for s in streams.values())
-    hi = min(float(s.times[-1]) for s in streams.values())
+    # The wrists define the demonstration (module docstring); without them, every stream does.
+    span = [s for k, s in streams.items() if k.startswith("wrist/")] or list(streams.values())
+    lo = min(float(s.times[0]) for s in span)
+    hi = max(float(s.times[-1]) for s in span)
     # Snap to the grid k / rate; the tolerance keeps ticks that float rounding put a hair off.
     k0 = int(np.ceil(lo * rate - 1e-6))
     k1 = int(np.floor(hi * rate + 1e-6))
     if k1 < k0:
-        starts = ", ".join(
+        spans = ", ".join(
             f"{k} [{s.times[0]:.3f}, {s.times[-1]:.3f}] s" for k, s in streams.items()
         )
-        raise RecordingError(f"streams do not overlap in time: {starts}", file=recording.path)
+        raise RecordingError(
+            f"streams span no tick of the {rate:g} Hz clock: {spans}", file=recording.path
+        )
     tq = np.arange(k0, k1 + 1, dtype=np.float64) / rate
     tq[0], tq[-1] = max(tq[0], lo), min(tq[-1], hi)
     out: dict[str, dict] = {"wrist": {}, "glove": {}, "forces": {}, "object": {}}
@@ -113,14 +123,25 @@ def resample(
         i0, i1, w = _brackets(s.times, tq)
         dt = s.times[i1] - s.times[i0]
         on_sample = (w <= 1e-9) | (w >= 1.0 - 1e-9)
-        ok = (dt <= _max_gap_for(key, max_gap) + 1e-9) | on_sample
+        mg = _max_gap_for(key, max_gap)
+        before, after = tq < s.times[0] - 1e-9, tq > s.times[-1] + 1e-9
+        # An open-ended stretch is flagged as a whole, like a gap between samples.
+        before &= float(s.times[0]) - float(tq[0]) > mg + 1e-9
+        after &= float(tq[-1]) - float(s.times[-1]) > mg + 1e-9
+        inside = ~(before | after)
+        bridged = (dt <= mg + 1e-9) | on_sample
+        ok = bridged & inside
         ok.setflags(write=False)
         valid[key] = ok
         kind, name = key.split("/", 1)
-        for a, b in _false_runs(ok):
+        if before.any():
+            gaps.append(Gap(s.channel, float(tq[0]), float(s.times[0]), "outside stream"))
+        for a, b in _false_runs(bridged | ~inside):
             g0, g1 = float(s.times[i0[a]]), float(s.times[i1[b - 1]])
             reason = "nan" if _has_nan_gap(recording, s.channel, g0, g1) else "dropout"
             gaps.append(Gap(s.channel, g0, g1, reason))
+        if after.any():
+            gaps.append(Gap(s.channel, float(s.times[-1]), float(tq[-1]), "outside stream"))
         if isinstance(s, PoseStream):
             new: object = PoseStream(
                 tq,

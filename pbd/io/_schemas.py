@@ -29,6 +29,7 @@ SCHEMA_NAMES: tuple[str, ...] = (
     "pbd.GraspClass",
     "pbd.Velocity",
     "pbd.StreamValidity",
+    "pbd.ArrayBlock",
 )
 
 

@@ -7,7 +7,9 @@ Steps (:func:`ingest`), each timed in :attr:`IngestReport.timings`:
    backwards, NaN samples and dropouts are found there). At least one wrist must be tracked; a
    pbd file without any demonstration channel fails listing the channels it has.
 2. **resample** every stream to one clock (:func:`pbd.io.resample`: linear / slerp, gaps up to
-   ``max_gap`` bridged silently, longer ones flagged in the valid masks and the gap list).
+   ``max_gap`` bridged silently, longer ones flagged in the valid masks and the gap list). The
+   clock spans the wrist streams; a stream that starts late or ends early (an object vision
+   loses) holds its first / last value there, flagged ``"outside stream"``.
 3. **fk**: fingertip poses ``<side>/<finger>.tip`` by forward kinematics of
    :class:`pbd.world.HumanHand` from the wrist pose and the 20 glove angles (§4.1.2), at the
    teacher's hand length when ``pbd.demo`` gives one (``hand_length``, or ``hand_length=`` in

@@ -39,7 +39,7 @@ def _linear_recording() -> tuple[Recording, np.ndarray, np.ndarray]:
     )
     tg = np.arange(0.0, 2.1, 1 / 90)
     glove = JointStream(tg, np.outer(tg, np.linspace(0.1, 2.0, 20)), channel="/g")
-    tf = np.arange(0.01, 1.95, 0.01)
+    tf = np.arange(0.01, 1.895, 0.01)
     forces = ForceStream(tf, np.outer(tf, np.arange(1.0, 6.0)), channel="/f")
     rec = Recording(
         "mem", 0, wrists={"right": wrist}, gloves={"right": glove}, forces={"right": forces}
@@ -47,10 +47,11 @@ def _linear_recording() -> tuple[Recording, np.ndarray, np.ndarray]:
     return rec, v, np.array([0.0, 0.0, wz])
 
 
-def test_clock_is_uniform_over_the_overlap_and_linear_signals_are_exact():
+def test_clock_spans_the_wrists_and_linear_signals_are_exact():
     rec, v, w = _linear_recording()
     s = resample(rec, rate=50.0)
-    assert s.times[0] == pytest.approx(0.02) and s.times[-1] == pytest.approx(1.94)
+    # Wrist samples span [0.003, 1.9932] s: the clock is that span snapped to the 50 Hz grid.
+    assert s.times[0] == pytest.approx(0.02) and s.times[-1] == pytest.approx(1.98)
     np.testing.assert_allclose(np.diff(s.times), 0.02, atol=1e-12)
     wr = s.wrists["right"]
     np.testing.assert_allclose(wr.positions, np.outer(s.times, v) + [0.3, 0.0, 0.9], atol=1e-12)
@@ -59,16 +60,65 @@ def test_clock_is_uniform_over_the_overlap_and_linear_signals_are_exact():
     np.testing.assert_allclose(
         s.gloves["right"].positions, np.outer(s.times, np.linspace(0.1, 2.0, 20)), atol=1e-12
     )
+    # The tactile stream ends at 1.89 s, 90 ms (> 50 ms max_gap) before the clock: measured up
+    # to there, its last value held and flagged after.
+    inside = s.times <= 1.89 + 1e-9
+    assert np.array_equal(s.valid["forces/right"], inside) and inside.sum() == s.times.size - 5
     np.testing.assert_allclose(
-        s.forces["right"].forces, np.outer(s.times, np.arange(1.0, 6.0)), atol=1e-12
+        s.forces["right"].forces[inside],
+        np.outer(s.times[inside], np.arange(1.0, 6.0)),
+        atol=1e-12,
     )
-    assert all(m.all() for m in s.valid.values()) and s.gaps == ()
+    np.testing.assert_allclose(
+        s.forces["right"].forces[~inside], np.tile(1.89 * np.arange(1.0, 6.0), (5, 1))
+    )
+    assert s.valid["wrist/right"].all() and s.valid["glove/right"].all()
+    (g,) = s.gaps
+    assert (g.channel, g.reason) == ("/f", "outside stream")
+    assert g.t_start == pytest.approx(1.89) and g.t_end == pytest.approx(1.98)
     vel = stream_velocities(s)
     np.testing.assert_allclose(vel["wrist/right"][:, :3], np.tile(v, (s.times.size, 1)), atol=1e-9)
     np.testing.assert_allclose(vel["wrist/right"][:, 3:], np.tile(w, (s.times.size, 1)), atol=1e-9)
     np.testing.assert_allclose(
-        vel["forces/right"], np.tile(np.arange(1.0, 6.0), (s.times.size, 1)), atol=1e-9
+        vel["forces/right"][inside][:-1],
+        np.tile(np.arange(1.0, 6.0), (inside.sum() - 1, 1)),
+        atol=1e-9,
     )
+
+
+def test_object_outside_its_own_time_range_does_not_cut_the_clock():
+    """Vision sees the bottle only from 0.5 s to 1.2 s of a 2 s demonstration."""
+    tw = np.arange(0.0, 2.0 + 1e-9, 0.01)
+    wrist = PoseStream(tw, np.zeros((tw.size, 3)), np.tile([0, 0, 0, 1.0], (tw.size, 1)))
+    tv = np.arange(0.5, 1.2 + 1e-9, 1 / 15)
+    p = np.outer(tv, [0.1, 0.0, 0.0]) + [0.5, 0.0, 0.8]
+    bottle = PoseStream(
+        tv, p, Rotation.from_rotvec(np.outer(tv, [0, 0, 1.0])).as_quat(), "world", "/vision"
+    )
+    # The cup's last sample is 0.2 s before the wrists' (< 0.3 s max_gap): bridged silently.
+    cup = PoseStream(np.array([0.0, 1.8]), np.zeros((2, 3)), np.tile([0, 0, 0, 1.0], (2, 1)))
+    rec = Recording("mem", 0, wrists={"left": wrist}, objects={"bottle": bottle, "cup": cup})
+    s = resample(rec, max_gap={"object/cup": 2.0})
+    assert s.valid["object/cup"].all()
+    assert s.times[0] == 0.0 and s.times[-1] == pytest.approx(2.0) and s.times.size == 201
+    ok = s.valid["object/bottle"]
+    inside = (s.times >= tv[0] - 1e-9) & (s.times <= tv[-1] + 1e-9)
+    assert np.array_equal(ok, inside) and s.valid["wrist/left"].all()
+    b = s.objects["bottle"]
+    np.testing.assert_allclose(
+        b.positions[s.times < tv[0]], np.tile(p[0], ((s.times < 0.5).sum(), 1))
+    )
+    np.testing.assert_allclose(b.positions[s.times > tv[-1]][-1], p[-1], atol=1e-12)
+    np.testing.assert_allclose(b.quats[-1], bottle.quats[-1], atol=1e-12)
+    np.testing.assert_allclose(
+        b.positions[inside],
+        np.interp(s.times[inside], tv, p[:, 0])[:, None] * [1, 0, 0] + [0, 0, 0.8],
+        atol=1e-12,
+    )
+    assert [(g.channel, g.reason) for g in s.gaps] == [("/vision", "outside stream")] * 2
+    first, last = s.gaps
+    assert first.t_start == 0.0 and first.t_end == pytest.approx(tv[0])
+    assert last.t_start == pytest.approx(tv[-1]) and last.t_end == pytest.approx(2.0)
 
 
 def test_short_gaps_bridged_long_gaps_flagged():
@@ -82,7 +132,7 @@ def test_short_gaps_bridged_long_gaps_flagged():
     bad = ~s.valid["wrist/right"]
     assert bad.any()
     assert s.times[bad].min() > 0.99 and s.times[bad].max() < 1.21
-    (g,) = s.gaps
+    (g,) = (g for g in s.gaps if g.reason == "dropout")  # plus the tactile stream's early end
     assert g.channel == "/w" and g.t_start < 1.0 < 1.2 < g.t_end and g.duration < 0.23
     # Values are still interpolated across the flagged gap (no holes in the arrays).
     assert np.isfinite(s.wrists["right"].positions).all()
@@ -90,11 +140,22 @@ def test_short_gaps_bridged_long_gaps_flagged():
     assert not resample(rec2, max_gap=0.01).valid["wrist/right"].all()
 
 
-def test_streams_that_do_not_overlap():
+def test_without_wrists_the_clock_spans_all_streams():
     a = ForceStream(np.array([0.0, 1.0]), np.zeros((2, 5)), channel="/a")
-    b = ForceStream(np.array([2.0, 3.0]), np.zeros((2, 5)), channel="/b")
-    rec = Recording("x.mcap", 0, forces={"left": a, "right": b})
-    with pytest.raises(RecordingError, match="x.mcap: streams do not overlap in time"):
+    b = ForceStream(np.array([2.0, 3.0]), np.ones((2, 5)), channel="/b")
+    s = resample(Recording("x.mcap", 0, forces={"left": a, "right": b}), 10.0, max_gap=1.5)
+    assert s.times[0] == 0.0 and s.times[-1] == pytest.approx(3.0) and s.times.size == 31
+    assert s.valid["forces/left"].sum() == 11 and s.valid["forces/right"].sum() == 11
+    assert [(g.channel, g.reason) for g in s.gaps] == [
+        ("/a", "outside stream"),
+        ("/b", "outside stream"),
+    ]
+
+
+def test_clock_span_without_a_tick():
+    a = ForceStream(np.array([0.001, 0.004]), np.zeros((2, 5)), channel="/a")
+    rec = Recording("x.mcap", 0, forces={"left": a})
+    with pytest.raises(RecordingError, match="x.mcap: streams span no tick of the 100 Hz clock"):
         resample(rec)
 
 
@@ -161,11 +222,15 @@ def test_derived_round_trip_and_schema_validity(tmp_path):
             cid: jsonschema.Draft202012Validator(json.loads(summary.schemas[ch.schema_id].data))
             for cid, ch in summary.channels.items()
         }
-        n = 0
+        counts: dict[str, int] = {}
         for _s, ch, msg in reader.iter_messages():
             validators[ch.id].validate(json.loads(msg.data))
-            n += 1
-    assert n == m * (2 + 2 + 2 + 1 + 1 + 1 + 1 + 1 + len(vel))
+            counts[ch.topic] = counts.get(ch.topic, 0) + 1
+    # 101 steps at 100 Hz: two 1 s blocks per array channel; /tf every 4th step (25 Hz).
+    blocks = {"/synced/clock", "/synced/valid", *(f"/synced/{k}" for k in s.streams())}
+    blocks |= {f"/derived/{k}" for k in ("fingertips", "contacts", "grasp", "velocity")}
+    assert counts == {**dict.fromkeys(blocks, 2), "/tf": 26}
+    assert r.metadata["pbd.derived"]["format"] == "pbd.derived/2"
 
 
 def test_derived_rejects_wrong_shapes(tmp_path):

@@ -351,6 +351,24 @@ def test_long_vision_dropout_is_flagged_not_fatal(tmp_path, classifier):
     assert [g.channel for g in r.synced.gaps] == [f"/vision/objects[{SALT}]"]
 
 
+def test_vision_ending_early_does_not_cut_the_demonstration(tmp_path, classifier):
+    d, _x = make_touch_demo(duration=2.0)
+    d.visible = {SALT: d.t_vision < 1.2}  # vision loses the box for the last 0.8 s
+    raw = write_pbd_demo(tmp_path / "early.mcap", d)
+    rep = run(raw, tmp_path / "d.mcap", classifier=classifier)
+    assert rep.steps == 201  # the wrists' 2 s, not vision's 1.2 s
+    r = read_derived(tmp_path / "d.mcap")
+    t, ok = r.synced.times, r.synced.valid[f"object/{SALT}"]
+    assert t[-1] == pytest.approx(2.0) and np.array_equal(ok, t <= d.t_vision[17] + 1e-9)
+    (g,) = r.synced.gaps
+    assert (g.channel, g.reason) == (f"/vision/objects[{SALT}]", "outside stream")
+    assert g.t_start == pytest.approx(d.t_vision[17]) and g.t_end == pytest.approx(2.0)
+    # The box holds its last seen pose, so the fingertip still touches it after vision ends.
+    box = r.synced.objects[SALT].positions
+    np.testing.assert_allclose(box[t > 1.2], np.tile(box[t <= 1.2][-1], ((t > 1.2).sum(), 1)))
+    assert set(r.contacts.step.tolist()) >= set(range(150, 201))
+
+
 def test_stage_module_runs_from_the_command_line(tmp_path):
     d, _x = make_touch_demo(duration=0.5)
     raw = write_pbd_demo(tmp_path / "r.mcap", d)
@@ -362,7 +380,7 @@ def test_stage_module_runs_from_the_command_line(tmp_path):
         timeout=60,
     )
     assert ok.returncode == 0, ok.stderr
-    assert "47 steps at 100 Hz" in ok.stdout and (tmp_path / "d.mcap").exists()
+    assert "51 steps at 100 Hz" in ok.stdout and (tmp_path / "d.mcap").exists()
     bad = subprocess.run(
         [sys.executable, "-m", "stages.ingest", str(tmp_path / "nope.mcap"), "--out", "x.mcap"],
         cwd=REPO,
