@@ -1,0 +1,204 @@
+"""OMPL backend: ``RRTConnect`` over ``ob.ProjectedStateSpace`` (DESIGN.md §6; PLATFORM.md).
+
+The same :class:`~pbd.planning.ConstrainedProblem` as :class:`~pbd.planning.CBiRRT` is posed
+to OMPL 2.x through its nanobind bindings:
+
+* one Python ``ob.Constraint`` subclass carries the whole residual (``ConstraintIntersection``
+  cannot be built from Python). OMPL needs a co-dimension below the ambient dimension; when
+  the residual has ``k >= d`` rows they are combined into one row ``|r|`` with gradient
+  ``r^T J / |r|``;
+* the state validity checker returns a Python ``bool`` (a ``numpy.bool_`` raises
+  ``std::bad_cast``) from ``problem.collision_free`` and, for constraints without a residual,
+  ``problem.satisfied``;
+* goals are an ``ob.GoalStates`` holding every goal configuration;
+* ``Constraint.project`` is overridden by the problem's projection (optional).
+
+The solution is simplified and interpolated by OMPL, then densified and re-checked with the
+problem's own projection and resolution (:func:`~pbd.planning.densify`), so both backends return
+paths validated the same way.
+
+OMPL seeds its random generator once per process (``ou.RNG.setSeed`` before the first solve);
+later seeds cannot be changed, so repeated runs in one process are not reproducible per seed.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from numpy.typing import NDArray
+
+from pbd.planning._cbirrt import PlannerResult, densify
+from pbd.planning._problem import ConstrainedProblem
+
+_SEEDED: list[int] = []
+
+
+def _ompl():  # imported lazily: the bindings print noise at exit and load slowly
+    from ompl import base as ob
+    from ompl import geometric as og
+    from ompl import util as ou
+
+    return ob, og, ou
+
+
+def _constraint_class(ob):  # type: ignore[no-untyped-def]
+    class ProblemConstraint(ob.Constraint):
+        """All residual rows of a problem as one OMPL constraint."""
+
+        def __init__(self, problem: ConstrainedProblem, aggregate: bool, own_projection: bool):
+            self.problem = problem
+            self.aggregate = aggregate or problem.codim >= problem.dim
+            self.own_projection = own_projection
+            super().__init__(problem.dim, 1 if self.aggregate else problem.codim)
+            self.setTolerance(problem.tolerance)
+
+        def project(self, x):  # noqa: ANN001 - OMPL callback signature
+            if not self.own_projection:
+                return super().project(x)
+            res = self.problem.do_project(np.asarray(x, dtype=np.float64))
+            x[:] = res.q
+            return bool(res.success)
+
+        def function(self, x, out):  # noqa: ANN001 - OMPL callback signature
+            f = np.asarray(self.problem.function(np.asarray(x, dtype=np.float64)))
+            if self.aggregate:
+                out[0] = float(np.linalg.norm(f))
+            else:
+                out[:] = f
+
+        def jacobian(self, x, out):  # noqa: ANN001 - OMPL callback signature
+            x = np.asarray(x, dtype=np.float64)
+            J = self.problem.jac(x)
+            if self.aggregate:
+                f = np.asarray(self.problem.function(x))
+                nrm = float(np.linalg.norm(f))
+                out[0, :] = (f @ J) / nrm if nrm > 0 else 0.0
+            else:
+                out[:, :] = J
+
+    return ProblemConstraint
+
+
+def solve_ompl(
+    problem: ConstrainedProblem,
+    time_limit: float = 10.0,
+    seed: int | None = 0,
+    *,
+    planner_range: float | None = None,
+    delta: float | None = None,
+    simplify: bool = True,
+    check_satisfied: bool = False,
+    aggregate: bool = False,
+    own_projection: bool | None = None,
+) -> PlannerResult:
+    """Plan with OMPL's ``RRTConnect`` on the projected constrained state space.
+
+    Parameters
+    ----------
+    problem : ConstrainedProblem
+    time_limit : float
+        Seconds for ``solve``.
+    seed : int, optional
+        Seeds OMPL's generator on the first call in this process (see module notes).
+    planner_range : float, optional
+        ``RRTConnect.setRange`` (configuration-space units).
+    delta : float, optional
+        ``ProjectedStateSpace.setDelta``, the step of the discrete geodesic (default: the
+        problem's resolution).
+    simplify : bool
+        Run OMPL's path simplifier.
+    own_projection : bool, optional
+        Override ``Constraint.project`` with ``problem.project`` (damped Newton + RGD); default:
+        when the problem has its own ``project``. OMPL's
+        own undamped Newton rarely projects uniform samples of a 7-DOF arm onto six
+        position/orientation rows (measured: no tree growth in 20 s); with this projection
+        and ``planner_range=0.3`` the arm problem solves.
+    aggregate : bool
+        Pose the residual as one row ``|r|`` even when ``k < d``.
+    check_satisfied : bool
+        Also require ``problem.satisfied`` in the validity checker (for constraints that have
+        no residual).
+    """
+    ob, og, ou = _ompl()
+    t0 = time.perf_counter()
+    d = problem.dim
+    if not problem.valid(problem.start):
+        return PlannerResult(False, np.zeros((0, d)), 0.0, "invalid_start", "ompl")
+    goals = [g for g in problem.goals if problem.valid(g)]
+    if not goals:
+        return PlannerResult(False, np.zeros((0, d)), 0.0, "invalid_goal", "ompl")
+    if seed is not None and not _SEEDED:
+        ou.RNG.setSeed(int(seed) + 1)  # OMPL rejects seed 0
+        _SEEDED.append(int(seed))
+    ou.setLogLevel(ou.LogLevel.LOG_ERROR)
+
+    rvss = ob.RealVectorStateSpace(d)
+    bounds = ob.RealVectorBounds(d)
+    for i in range(d):
+        bounds.setLow(i, float(problem.lower[i]))
+        bounds.setHigh(i, float(problem.upper[i]))
+    rvss.setBounds(bounds)
+    if own_projection is None:
+        own_projection = problem.project is not None
+    constraint = _constraint_class(ob)(problem, aggregate, own_projection)
+    css = ob.ProjectedStateSpace(rvss, constraint)
+    # The discrete geodesic step is also OMPL's motion-check resolution: match the problem's.
+    css.setDelta(float(problem.resolution if delta is None else delta))
+    # Check motions at the problem's resolution (OMPL's default is 1 % of the extent).
+    extent = float(np.linalg.norm(problem.upper - problem.lower))
+    css.setLongestValidSegmentFraction(min(0.01, problem.resolution / max(extent, 1e-12)))
+    csi = ob.ConstrainedSpaceInformation(css)
+    ss = og.SimpleSetup(csi)
+
+    def valid(state) -> bool:  # noqa: ANN001 - OMPL callback signature
+        x = np.fromiter((state[i] for i in range(d)), dtype=np.float64, count=d)
+        if not problem.collision_free(x):
+            return False
+        return bool(problem.is_satisfied(x)) if check_satisfied else True
+
+    ss.setStateValidityChecker(valid)
+    start = css.allocState()
+    start.copy([float(v) for v in problem.start])
+    ss.setStartState(start)
+    goal_states = ob.GoalStates(csi)
+    for g in goals:
+        st = css.allocState()
+        st.copy([float(v) for v in g])
+        goal_states.addState(st)
+    ss.setGoal(goal_states)
+    planner = og.RRTConnect(csi)
+    if planner_range is not None:
+        planner.setRange(float(planner_range))
+    ss.setPlanner(planner)
+    ss.setup()
+    status = ss.solve(float(time_limit))
+    solved = bool(status) and bool(ss.haveExactSolutionPath())
+    if not solved:
+        return PlannerResult(False, np.zeros((0, d)), time.perf_counter() - t0, "timeout", "ompl")
+    raw = ss.getSolutionPath()
+    raw.interpolate()
+    P_raw = _states(raw.getStates(), d)
+    P = P_raw
+    if simplify:
+        ss.simplifySolution()
+        path = ss.getSolutionPath()
+        path.interpolate()
+        P = _states(path.getStates(), d)
+    goal_index = int(np.argmin(np.linalg.norm(problem.goals - P[-1], axis=1)))
+    dense = densify(problem, P)
+    if dense is None and simplify:
+        # A shortcut of the simplifier can pass between OMPL's check points; fall back to the
+        # path as planned.
+        dense = densify(problem, P_raw)
+    if dense is None:
+        return PlannerResult(
+            False, np.zeros((0, d)), time.perf_counter() - t0, "densify_failed", "ompl"
+        )
+    return PlannerResult(
+        True, dense, time.perf_counter() - t0, "solved", "ompl", goal_index=goal_index
+    )
+
+
+def _states(states, d: int) -> NDArray[np.float64]:  # noqa: ANN001 - OMPL state list
+    return np.array([[s[i] for i in range(d)] for s in states], dtype=np.float64)

@@ -1,0 +1,101 @@
+"""Goal sampling from constraint sampling sets (§3.4.2)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from pbd.constraints import ConstraintSet, DirectionConstraint, PositionConstraint
+from pbd.planning import CompiledConstraints, FrameResolver, GoalSampler, sampling_pairs
+from pbd.planning._examples import _arm_free
+from pbd.regions import Box, Cylinder, Sphere
+from pbd.spatial import transform_from_pose
+from pbd.world import CollisionWorld
+
+
+def _grasp_node(albert, extra=()):
+    robot, kin = albert
+    bottle = transform_from_pose([0.85, -0.1, 0.8, 0, 0, 0])
+    resolver = FrameResolver(kin, {"bottle": bottle})
+    node = ConstraintSet(
+        (
+            # TCP on a ring around the bottle, 3-5 cm thick band in height (grasp approach).
+            PositionConstraint(
+                id="tcp.pos",
+                frames=("right/tcp", "bottle", "bottle"),
+                region=Cylinder([0, 0, 0], [0, 0, 0], [0.05, 0.08], [2.4, 3.9], [0.08, 0.1]),
+            ),
+            # Approach axis within 0.3 rad of the bottle frame's +x.
+            DirectionConstraint(
+                id="tcp.dir",
+                frames=("right/tcp", "bottle", "bottle"),
+                region=Sphere([0, 0, 0], [0, np.pi / 2, 0], [0.99, 1.01], polar=[0.0, 0.3]),
+            ),
+            *extra,
+        )
+    )
+    return robot, kin, resolver, CompiledConstraints(node, resolver, robot.joint_names)
+
+
+def test_sampling_pairs_per_body(albert):
+    _, _, _, cc = _grasp_node(albert)
+    pairs = sampling_pairs(cc.constraints)
+    assert list(pairs) == ["right/tcp"]
+    assert pairs["right/tcp"][0].position.id == "tcp.pos"
+
+
+def test_goals_satisfy_node_and_arc_constraints(albert):
+    robot, kin, resolver, node = _grasp_node(albert)
+    arc = CompiledConstraints(
+        ConstraintSet(
+            (
+                PositionConstraint(
+                    id="arc.above_table",
+                    frames=("right/tcp", "world", "world"),
+                    region=Box([0, 0, 0.5], [0, 0, 0], [-2, -2, 0], [2, 2, 1.5]),
+                ),
+            )
+        ),
+        resolver,
+        robot.joint_names,
+    )
+    world = CollisionWorld()
+    world.add_robot({n: s for n, s in robot.link_shapes.items() if s}, robot.adjacent_pairs)
+    sampler = GoalSampler(
+        node,
+        [arc],
+        kin,
+        "right",
+        "right/tcp",
+        robot.lower,
+        robot.upper,
+        collision_free=lambda q: _arm_free(robot, resolver, world, q),
+    )
+    gs = sampler.sample(robot.home, rng=0, max_goals=5, time_limit=10.0)
+    assert gs.goals.shape[0] == 5 and gs.reason == "max_goals"
+    assert node.satisfied(gs.goals, 1e-4).all()
+    assert arc.satisfied(gs.goals, 1e-4).all()
+    # Joints outside the arm chain keep their seed values.
+    hand = np.array(robot.hands["right"])
+    np.testing.assert_array_equal(
+        gs.goals[:, hand], np.broadcast_to(robot.home[hand], (5, hand.size))
+    )
+    for cid in ("tcp.pos", "tcp.dir", "arc.above_table"):
+        st = gs.statistics[cid]
+        assert st.success + st.failure == gs.attempts and st.success >= 5
+
+
+def test_inconsistent_constraints_give_empty_set_and_statistics(albert):
+    # A second TCP position constraint far from the first: no configuration can obey both.
+    far = PositionConstraint(
+        id="tcp.far",
+        frames=("right/tcp", "world", "world"),
+        region=Box([0.0, 0.9, 1.6], [0, 0, 0], [-0.02] * 3, [0.02] * 3),
+    )
+    robot, kin, _, node = _grasp_node(albert, extra=(far,))
+    sampler = GoalSampler(node, [], kin, "right", "right/tcp", robot.lower, robot.upper)
+    gs = sampler.sample(robot.home, rng=1, max_goals=3, time_limit=1.0, max_attempts=6)
+    assert gs.empty and gs.reason == "empty_goal_set"
+    assert gs.attempts == 6
+    # Every attempt violates at least one of the two incompatible constraints.
+    total_fail = gs.statistics["tcp.pos"].failure + gs.statistics["tcp.far"].failure
+    assert total_fail >= gs.attempts

@@ -1,0 +1,117 @@
+"""Sequential planning of a linear strategy graph with backtracking."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from pbd.constraints import OrientationConstraint, PositionConstraint
+from pbd.graph import Arc, Node, StrategyGraph
+from pbd.planning import FrameResolver, GraphPlanner
+from pbd.planning._examples import _arm_free
+from pbd.regions import Box
+from pbd.world import CollisionWorld
+
+RV = [0.0, np.pi / 2, 0.0]  # TCP approach along world +x
+
+
+def _pos(cid, center, lo, hi):
+    return PositionConstraint(
+        id=cid, frames=("right/tcp", "world", "world"), region=Box(center, [0, 0, 0], lo, hi)
+    )
+
+
+def _ori(cid, tol=0.05):
+    return OrientationConstraint(
+        id=cid,
+        frames=("right/tcp", "world", "world"),
+        region=Box(RV, [0, 0, 0], [-tol] * 3, [tol] * 3),
+    )
+
+
+def _graph(second_node_extra=()):
+    n1 = Node(
+        "n1",
+        (0.0, 1.0),
+        (_pos("n1.pos", [0.85, -0.3, 1.0], [-0.03] * 3, [0.03] * 3), _ori("n1.ori")),
+    )
+    n2 = Node(
+        "n2",
+        (2.0, 3.0),
+        (
+            _pos("n2.pos", [0.85, 0.3, 1.0], [-0.03] * 3, [0.03] * 3),
+            _ori("n2.ori"),
+            *second_node_extra,
+        ),
+    )
+    # Carry the TCP between the subgoals at 1 m ± 4 cm, keeping its orientation.
+    arc = Arc(
+        "n1",
+        "n2",
+        (0.5, 2.0),
+        (_pos("a.height", [0.85, 0.0, 1.0], [-0.4, -0.7, -0.04], [0.4, 0.7, 0.04]), _ori("a.ori")),
+    )
+    return StrategyGraph("carry", (n1, n2), (arc,))
+
+
+def _planner(albert, **kw):
+    robot, kin = albert
+    resolver = FrameResolver(kin)
+    world = CollisionWorld()
+    world.add_robot({n: s for n, s in robot.link_shapes.items() if s}, robot.adjacent_pairs)
+    planner = GraphPlanner(
+        resolver,
+        robot.joint_names,
+        "right",
+        "right/tcp",
+        robot.lower,
+        robot.upper,
+        collision_free=lambda q: _arm_free(robot, resolver, world, q),
+        max_goals=5,
+        goal_time=2.0,
+        segment_time=10.0,
+        time_limit=40.0,
+        **kw,
+    )
+    return robot, resolver, planner
+
+
+def test_linear_graph_is_planned_to_the_end(albert):
+    robot, resolver, planner = _planner(albert)
+    g = _graph()
+    res = planner.plan(g, robot.home, rng=0)
+    assert res.success, res.reason
+    assert res.reason == "solved" and res.progress == 1 and res.order == ("n1", "n2")
+    assert [s.to_node for s in res.segments] == ["n1", "n2"]
+    np.testing.assert_allclose(res.path[0], robot.home)
+    # The end of each segment obeys its node; the second segment obeys the arc throughout.
+    for seg, node in zip(res.segments, g.nodes, strict=True):
+        P = resolver.poses(["right/tcp"], seg.path[-1:])[0, 0]
+        c = np.array(node.constraints[0].region.center)
+        assert np.all(np.abs(P[:3, 3] - c) <= 0.03 + 1e-4)
+    Z = resolver.poses(["right/tcp"], res.segments[1].path)[:, 0, 2, 3]
+    assert np.all(np.abs(Z - 1.0) <= 0.04 + 1e-4)
+    assert res.statistics["n2.pos"].success >= 1
+
+
+def test_inconsistent_node_reports_progress_and_reason(albert):
+    robot, _, planner = _planner(albert, max_segment_attempts=1)
+    far = _pos("n2.far", [0.0, 0.9, 1.7], [-0.02] * 3, [0.02] * 3)
+    res = planner.plan(_graph((far,)), robot.home, rng=0)
+    assert not res.success
+    assert res.progress == 0
+    assert res.reason in ("inconsistent_constraints", "empty_goal_set")
+    assert res.statistics["n2.far"].failure + res.statistics["n2.pos"].failure > 0
+    assert [s.to_node for s in res.segments] == ["n1"]
+
+
+def test_constraints_needing_a_simulator_give_a_result(albert):
+    from pbd.constraints import ForceConstraint
+
+    robot, _, planner = _planner(albert)
+    force = ForceConstraint(
+        id="n2.force",
+        frames=("right/tcp", "world", "world"),
+        region=Box([0, 0, 0], [0, 0, 0], [-1.0] * 3, [1.0] * 3),
+    )
+    res = planner.plan(_graph((force,)), robot.home, rng=0)
+    assert not res.success and res.reason == "unsupported_constraints" and res.progress == -1

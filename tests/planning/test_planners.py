@@ -1,0 +1,137 @@
+"""CBiRRT (Algorithm 9) and the OMPL backend on the same constrained problems."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from pbd.planning import (
+    CBiRRT,
+    ConstrainedProblem,
+    Tree,
+    arm_height_problem,
+    densify,
+    solve_ompl,
+    sphere_function,
+    sphere_problem,
+    torus_function,
+    torus_problem,
+)
+
+
+def _check_surface_path(problem, result, f):
+    assert result.success, result.reason
+    P = result.path
+    np.testing.assert_allclose(P[0], problem.start, atol=2e-3)
+    assert np.min(np.linalg.norm(problem.goals - P[-1], axis=1)) < 2e-3
+    # Every stored point and every midpoint between neighbours (the interpolated path).
+    mids = 0.5 * (P[1:] + P[:-1])
+    for x in np.concatenate([P, mids]):
+        assert abs(f(x)[0]) <= problem.tolerance
+    # Collisions are checked at the path resolution (the stored samples).
+    assert all(problem.collision_free(x) for x in P)
+    assert np.linalg.norm(np.diff(P, axis=0), axis=1).max() <= problem.resolution + 1e-12
+
+
+@pytest.mark.parametrize(
+    "make,f", [(sphere_problem, sphere_function), (torus_problem, torus_function)]
+)
+def test_cbirrt_on_surfaces(make, f):
+    problem = make()
+    result = CBiRRT(problem, epsilon=0.05).solve(time_limit=30.0, rng=0)
+    _check_surface_path(problem, result, f)
+    assert result.backend == "cbirrt" and result.tree_sizes[0] >= 1
+
+
+@pytest.mark.parametrize(
+    "make,f", [(sphere_problem, sphere_function), (torus_problem, torus_function)]
+)
+def test_ompl_on_surfaces(make, f):
+    problem = make()
+    result = solve_ompl(problem, time_limit=30.0, seed=0)
+    _check_surface_path(problem, result, f)
+    assert result.backend == "ompl"
+
+
+def _arm_path_checks(arm, result):
+    assert result.success, result.reason
+    p = arm.problem
+    Q = np.stack([p.full(x) for x in result.path])
+    # Constraints hold at every sample and at every midpoint; samples are ≤ 1 cm / 1° apart.
+    mids = 0.5 * (Q[1:] + Q[:-1])
+    assert arm.constraints.satisfied(np.concatenate([Q, mids]), p.tolerance).all()
+    frames = ["right/tcp", *[n for n in arm.robot.link_shapes if n.startswith("right_iiwa")]]
+    P = arm.resolver.poses(frames, Q)
+    dp = np.linalg.norm(np.diff(P[:, :, :3, 3], axis=0), axis=2)
+    R = np.swapaxes(P[:-1, :, :3, :3], -1, -2) @ P[1:, :, :3, :3]
+    ang = np.arccos(np.clip((np.trace(R, axis1=-2, axis2=-1) - 1) / 2, -1, 1))
+    assert dp.max() <= 0.01 + 1e-9
+    assert ang.max() <= np.deg2rad(1.0) + 1e-9
+    assert all(arm.collision_free(q) for q in Q)
+    tcp_z = P[:, 0, 2, 3]
+    assert np.all(np.abs(tcp_z - arm.height) <= 0.005 + p.tolerance)
+
+
+def test_cbirrt_arm_keeps_tcp_height_and_orientation():
+    arm = arm_height_problem()
+    result = CBiRRT(arm.problem, epsilon=0.1).solve(time_limit=30.0, rng=0)
+    _arm_path_checks(arm, result)
+
+
+def test_ompl_arm_keeps_tcp_height_and_orientation():
+    arm = arm_height_problem()
+    result = solve_ompl(arm.problem, time_limit=30.0, seed=0, planner_range=0.3)
+    _arm_path_checks(arm, result)
+
+
+def test_failures_are_results():
+    problem = sphere_problem()
+    blocked = ConstrainedProblem(
+        lower=problem.lower,
+        upper=problem.upper,
+        start=problem.start,
+        goals=problem.goals,
+        function=sphere_function,
+        tolerance=problem.tolerance,
+        # An equator wall without a gap: no path exists.
+        collision_free=lambda x: not (-0.1 < x[2] < 0.1),
+        resolution=problem.resolution,
+    )
+    result = CBiRRT(blocked, epsilon=0.05).solve(time_limit=0.5, rng=0)
+    assert not result.success and result.reason == "timeout" and result.path.shape == (0, 3)
+    bad_start = ConstrainedProblem(
+        lower=problem.lower,
+        upper=problem.upper,
+        start=[0, 0, 0.5],
+        goals=problem.goals,
+        function=sphere_function,
+    )
+    assert CBiRRT(bad_start).solve(1.0).reason == "invalid_start"
+    assert solve_ompl(bad_start, 1.0).reason == "invalid_start"
+
+
+def test_tree_payloads_and_custom_step():
+    # A step callable that carries a counter as the payload (a stand-in for simulator state).
+    problem = sphere_problem()
+
+    def step(q, target, payload):
+        d = target - q
+        n = np.linalg.norm(d)
+        x = q + d * min(1.0, 0.05 / n)
+        x = x / np.linalg.norm(x)
+        return (x, payload + 1) if problem.collision_free(x) else None
+
+    planner = CBiRRT(problem, step=step, smoothing_iterations=0)
+    tree = Tree(problem.start[None], payloads=[0])
+    i, _ = planner.extend(tree, 0, np.array([1.0, 0.0, 0.0]))
+    assert tree.payload[i] == len(tree.branch(i)) - 1 > 0
+    assert abs(np.linalg.norm(tree.Q[i]) - 1) < 1e-12
+
+
+def test_densify_rejects_paths_through_obstacles():
+    problem = sphere_problem()
+    # Straight over the equator wall at x ≈ 0.7 (the gap is at |x| < 0.05).
+    a = np.array([0.7, 0.0, -0.3])
+    b = np.array([0.7, 0.0, 0.3])
+    a, b = a / np.linalg.norm(a), b / np.linalg.norm(b)
+    assert densify(problem, np.stack([a, b])) is None
