@@ -27,6 +27,7 @@ pause, and speeds up again, so every stream stands still at once.
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -38,6 +39,7 @@ from scipy.spatial.transform import Rotation
 from pbd._errors import ValidationError
 from pbd.spatial import invert_transform, pose_from_transform, transform_from_pose
 from pbd.tasks import Phase, Target
+from pbd.teacher._clearance import CLEARANCE, plan_clearance
 from pbd.teacher._motion import Increment, Ramp, increment_between, rotation_about
 from pbd.world import POSTURES, CollisionWorld, HumanHand, Scene, close_hand
 
@@ -56,6 +58,13 @@ REST_RANGE = (0.3, 0.6)
 SPEED_RANGE = (0.85, 1.15)
 #: Shortest phase, s (more than δ_Time = 0.5 s of motion between two pauses).
 MIN_PHASE = 0.65
+#: Largest clearance lift of a phase's motion goals, m: a pregrasp reach must stay on its
+#: object; a carried object or a retreating hand can go higher.
+MAX_LIFT = {"reach": 0.03, "retreat": 0.1, "transport": 0.1}
+#: Highest detour over obstacles on the way to a goal, m.
+MAX_OVER = 0.3
+#: Step by which a rest pose that meets the scene moves (toward the teacher, up), m.
+REST_STEP = np.array([-0.03, 0.0, 0.02])
 #: Range of the extra pause of a mistaken demonstration, s.
 EXTRA_PAUSE_RANGE = (0.2, 0.4)
 #: Rest poses of the wrists [x, y, z, rx, ry, rz] (palm down, in front of the teacher).
@@ -82,6 +91,9 @@ class HandPlan:
         Intervals in which a fingertip touches an object (forces may be non-zero only there).
     holds : list of (instance, t_on, t_off)
         Intervals in which the hand holds an object rigidly.
+    touches : list of (instance, t_on, t_off)
+        Intervals in which the hand may touch an object on purpose (from the start of a grasp
+        or press to the end of the release or of the press), exempt from the clearance check.
     """
 
     T0: NDArray[np.float64]
@@ -91,6 +103,7 @@ class HandPlan:
     force_ramps: list[Ramp] = field(default_factory=list)
     contacts: list[list[Any]] = field(default_factory=list)
     holds: list[list[Any]] = field(default_factory=list)
+    touches: list[list[Any]] = field(default_factory=list)
     # end state while planning
     T: NDArray[np.float64] = field(default_factory=lambda: np.eye(4))
     q: NDArray[np.float64] = field(default_factory=lambda: np.zeros(20))
@@ -98,6 +111,7 @@ class HandPlan:
     held: str | None = None
     held_link: str | None = None
     pressing: tuple[str, ...] = ()
+    releasing: bool = False
     open_contacts: dict[str, float] = field(default_factory=dict)
 
 
@@ -226,6 +240,12 @@ class Planner:
             self.joints.setdefault(key, float(self.models[inst].joint(j).default))
         self.hand_models = {s: HumanHand(s) for s in SIDES}
         self.plan: Plan | None = None
+        #: Current clearance lift of motion goals and height of the way over obstacles, m
+        #: (see :meth:`_plan_unit`).
+        self._lift = 0.0
+        self._over = 0.0
+        #: Instance the reach being planned approaches for a grasp (exempt from clearance).
+        self._approach: dict[str, str] = {}
         #: End of the initial rest and number of scripted pauses, set by :meth:`plan_demo`.
         self.rest_start = 0.0
         self.script_pauses = 0
@@ -287,6 +307,9 @@ class Planner:
                 G[:3, 3] = T_ref[:3, 3] + T_ref[:3, :3] @ Rz @ off[:3]
         if tgt.jitter > 0:
             G[:3, 3] += self.rng.normal(0.0, tgt.jitter, 3)
+        # Clearance lift along the support normal (world up: every support is a horizontal top),
+        # set by _plan_unit when the hand would enter a scene body.
+        G[2, 3] += self._lift
         return G
 
     def _holders(self, obj: str) -> list[str]:
@@ -306,6 +329,10 @@ class Planner:
         for s in sorted(bodies_hands):
             h = self.plan.hands[s]
             self._end_press(h, inc.t0, inc.duration)
+            if h.releasing:
+                # The opened hand leaves the released object during its next motion.
+                self._end_touches(h, inc.t0 + 0.5 * inc.duration)
+                h.releasing = False
             h.increments.append(inc)
             h.T = D @ h.T
         for o in sorted(objs):
@@ -320,6 +347,13 @@ class Planner:
             for finger in h.pressing:
                 self._contact_off(h, finger, t0 + d)
             h.pressing = ()
+            self._end_touches(h, t0 + duration)
+
+    @staticmethod
+    def _end_touches(h: HandPlan, t: float) -> None:
+        for touch in h.touches:
+            if touch[2] == np.inf:
+                touch[2] = t
 
     def _contact_on(self, h: HandPlan, finger: str, t: float) -> None:
         h.open_contacts[finger] = t
@@ -338,6 +372,10 @@ class Planner:
         truths = []
         for s in ph.sides:
             h = self.plan.hands[s]
+            if s in self._approach:
+                # The open hand comes to rest at the object it grasps next; touching that object
+                # is intended (the grasp phase closes the fingers onto it).
+                h.touches.append([self._approach[s], t0, np.inf])
             q_end = self._posture(ph.posture, ph) if ph.posture else h.q
             tgt = ph.targets[s]
             if tgt.tip:
@@ -386,6 +424,13 @@ class Planner:
         """Move the wrist (or, with ``moving``, the held object's frame) through goals."""
         h = self.plan.hands[side]
         current = h.T if moving is None else moving
+        if self._over > 0.0:
+            # Over an obstacle: up from the start, across above the first goal (turning there,
+            # high above the scene), then down.
+            top = max(current[2, 3], goals[0][2, 3]) + self._over
+            up, across = current.copy(), goals[0].copy()
+            up[2, 3] = across[2, 3] = top
+            goals = [up, across, *goals]
         dists = [np.linalg.norm(goals[0][:3, 3] - current[:3, 3]) + 0.02]
         for a, b in zip(goals[:-1], goals[1:], strict=False):
             dists.append(np.linalg.norm(b[:3, 3] - a[:3, 3]) + 0.02)
@@ -466,6 +511,7 @@ class Planner:
                 self._contact_on(h, f, t_touch)
             h.force_ramps.append(Ramp(t_touch, 0.3 * d, f_new - h.f))
             h.f = f_new
+            h.touches.append([inst, t0, np.inf])
             if link:
                 h.held_link = obj
             else:
@@ -584,6 +630,7 @@ class Planner:
                 t_touch, 0.3 * d, np.zeros(3), h.T[:3, 3].copy(), np.array([0.0, 0.0, -ph.depth])
             )
             self._move([side], inc)
+        h.touches.append([ph.object.split("/", 1)[0], t0, np.inf])
         f_new = h.f.copy()
         level = self._uniform(ph.force or (1.0, 3.0))
         for f in fingers:
@@ -616,6 +663,7 @@ class Planner:
             h.posture_ramps.append(Ramp(t_off, 0.7 * d, q_end - h.q))
             h.q = q_end
             truths.append({"type": "release", "hand": s, "object": h.held or h.held_link})
+            h.releasing = True
             if h.held is not None:
                 h.holds[-1][2] = t_off
             h.held = None
@@ -631,6 +679,148 @@ class Planner:
         return [{"type": "posture", "hand": s, "posture": ph.posture} for s in ph.sides]
 
     # ---- driver ---------------------------------------------------------------------------
+
+    def _plan_phase(
+        self,
+        k: int,
+        clock: float,
+        durs: list[float],
+        pauses: list[float | None],
+        extra_phase: int | None,
+    ) -> float:
+        """Plan phase ``k`` starting at ``clock``; returns the clock after it (and its pause)."""
+        rng = self.rng
+        ph = self.phases[k]
+        d = durs[k]
+        t0 = clock
+        if k > 0 and pauses[k - 1] is None:
+            t0 = clock - rng.uniform(0.1, 0.25) * min(durs[k - 1], d)
+        handler = {
+            "reach": self._reach,
+            "retreat": self._reach,
+            "preshape": self._preshape,
+            "grasp": self._grasp,
+            "transport": self._transport,
+            "place": self._transport,
+            "pour": self._pour,
+            "upright": self._upright,
+            "rotate": self._rotate,
+            "press": self._press,
+            "release": self._release,
+        }[ph.kind]
+        truths = handler(ph, t0, d)
+        self.plan.phase_times.append((t0, t0 + d))
+        if k == extra_phase:
+            a = min(0.3, 0.25 * d)
+            self.plan.warp = (
+                t0 + 0.5 * d - 0.5 * a,
+                a,
+                rng.uniform(*EXTRA_PAUSE_RANGE),
+            )
+        clock = max(clock, t0 + d)
+        if pauses[k] is not None:
+            self.plan.pauses.append((clock, clock + pauses[k], k))
+            self.plan.subgoals.append(
+                {
+                    "phase": k,
+                    "name": ph.name,
+                    "kind": ph.kind,
+                    "hand": ph.hand,
+                    "time": clock,
+                    "constraints": truths,
+                }
+            )
+            clock += pauses[k]
+        return clock
+
+    def _plan_unit(
+        self,
+        unit: list[int],
+        clock: float,
+        durs: list[float],
+        pauses: list[float | None],
+        extra_phase: int | None,
+    ) -> float:
+        """Plan phases ``unit`` so that the acting hands clear the scene (lifting if needed).
+
+        The hand links of the acting hands must stay :data:`CLEARANCE` away from every scene
+        body other than the one they grasp or press. When they would not, the unit is
+        planned again from the same state and random draws: a hand that enters a body at the goal
+        gets every motion goal lifted along the support normal (world up) by the shortfall plus
+        2 mm (at most :data:`MAX_LIFT` in all); one that enters a body on
+        the way goes over it through a via pose above both ends (at most :data:`MAX_OVER`). The
+        attempt with the least penetration is kept. Only reaches, retreats and transports are
+        replanned (a place must end on its support).
+        """
+        sides = sorted({s for k in unit for s in self.phases[k].sides})
+        max_lift = MAX_LIFT.get(self.phases[unit[0]].kind, 0.0)
+        liftable = max_lift > 0.0
+        start = (
+            copy.deepcopy((self.plan, self.obj_T, self.joints)),
+            copy.deepcopy(self.rng.bit_generator.state),
+        )
+        t_start = clock - (
+            0.25 * min(durs[unit[0] - 1], durs[unit[0]])
+            if unit[0] > 0 and pauses[unit[0] - 1] is None
+            else 0.0
+        )
+        best = None
+        lift = over = 0.0
+        while True:
+            self._lift, self._over = lift, over
+            end = clock
+            for k in unit:
+                end = self._plan_phase(k, end, durs, pauses, extra_phase)
+            self._lift = self._over = 0.0
+            t_first = self.plan.phase_times[-len(unit)]
+            # The acting hands must clear every body; the other hands only need to clear what
+            # the acting hands carry (their own clearance was settled when they last moved).
+            carried = {self.plan.hands[s].held for s in sides} - {None}
+            check = {s: None if s in sides else carried for s in SIDES}
+            pens = plan_clearance(
+                self.plan,
+                self.scene,
+                t_range=(t_start, end),
+                sides=check,
+                hands=self.hand_models,
+                margin=CLEARANCE,
+            )
+            # Shortfall below the clearance; the unit is fine once nothing is left.
+            depth = CLEARANCE - pens[0].distance if pens else 0.0
+            if best is None or depth < best[0]:
+                best = (depth, end, copy.deepcopy((self.plan, self.obj_T, self.joints)))
+            if depth <= 0.0 or not liftable:
+                break
+            # Entering a body on the way calls for a higher path, at the goal for a higher goal.
+            t_arrive = t_first[0] + 0.8 * (t_first[1] - t_first[0])
+            way = max((CLEARANCE - p.distance for p in pens if p.time < t_arrive), default=0.0)
+            goal = max((CLEARANCE - p.distance for p in pens if p.time >= t_arrive), default=0.0)
+            before = (lift, over)
+            if way > 0.0:
+                over = min(over + min(way, 0.05) + 0.005, MAX_OVER)
+            if goal > 0.0 or over >= MAX_OVER:
+                lift = min(lift + min(goal or way, 0.03) + 0.002, max_lift)
+            if (lift, over) == before:
+                break
+            state, rng_state = copy.deepcopy(start)
+            self.plan, self.obj_T, self.joints = state
+            self.rng.bit_generator.state = rng_state
+        _, end, state = best
+        self.plan, self.obj_T, self.joints = state
+        return end
+
+    def _clear_rest_poses(self) -> None:
+        """Move a rest pose that is too close to the scene back toward the teacher and up."""
+        for _ in range(20):
+            pens = plan_clearance(
+                self.plan, self.scene, t_range=(0.0, 0.0), hands=self.hand_models, margin=CLEARANCE
+            )
+            if not pens:
+                return
+            for side in {p.side for p in pens}:
+                h = self.plan.hands[side]
+                h.T0[:3, 3] += REST_STEP
+                h.T = h.T0.copy()
 
     def plan_demo(self) -> Plan:
         """Plan the whole demonstration."""
@@ -649,6 +839,7 @@ class Planner:
             joint0=dict(self.joints),
             joint_ramps={},
         )
+        self._clear_rest_poses()
         speed = rng.uniform(*SPEED_RANGE)
         # A phase that starts after a pause lasts at least MIN_PHASE: the segmentation clusters
         # still points closer than δ_Time = 0.5 s (§4.1.3) and would merge the two pauses.
@@ -686,47 +877,33 @@ class Planner:
                 }
         clock = rng.uniform(*REST_RANGE)
         rest_start = clock
-        for k, ph in enumerate(self.phases):
-            d = durs[k]
-            t0 = clock
-            if k > 0 and pauses[k - 1] is None:
-                t0 = clock - rng.uniform(0.1, 0.25) * min(durs[k - 1], d)
-            handler = {
-                "reach": self._reach,
-                "retreat": self._reach,
-                "preshape": self._preshape,
-                "grasp": self._grasp,
-                "transport": self._transport,
-                "place": self._transport,
-                "pour": self._pour,
-                "upright": self._upright,
-                "rotate": self._rotate,
-                "press": self._press,
-                "release": self._release,
-            }[ph.kind]
-            truths = handler(ph, t0, d)
-            self.plan.phase_times.append((t0, t0 + d))
-            if k == extra_phase:
-                a = min(0.3, 0.25 * d)
-                self.plan.warp = (
-                    t0 + 0.5 * d - 0.5 * a,
-                    a,
-                    rng.uniform(*EXTRA_PAUSE_RANGE),
-                )
-            clock = max(clock, t0 + d)
-            if pauses[k] is not None:
-                self.plan.pauses.append((clock, clock + pauses[k], k))
-                self.plan.subgoals.append(
-                    {
-                        "phase": k,
-                        "name": ph.name,
-                        "kind": ph.kind,
-                        "hand": ph.hand,
-                        "time": clock,
-                        "constraints": truths,
-                    }
-                )
-                clock += pauses[k]
+        k = 0
+        while k < len(self.phases):
+            # A unit is one phase, or a reach with the grasp that follows it (the grasp's
+            # closed fingers must clear the support too, and only the reach can move away).
+            ph = self.phases[k]
+            nxt = self.phases[k + 1] if k + 1 < len(self.phases) else None
+            unit = [k]
+            if (
+                ph.kind == "reach"
+                and nxt is not None
+                and nxt.kind == "grasp"
+                and set(nxt.sides) <= set(ph.sides)
+            ):
+                unit.append(k + 1)
+                self._approach = {s: nxt.object.split("/", 1)[0] for s in nxt.sides}
+            elif ph.kind == "transport":
+                # A pour or an upright turns the held object about its current pose; only the
+                # transport before it can make room for the hand.
+                while (
+                    unit[-1] + 1 < len(self.phases)
+                    and self.phases[unit[-1] + 1].kind in ("pour", "upright")
+                    and self.phases[unit[-1] + 1].sides == ph.sides
+                ):
+                    unit.append(unit[-1] + 1)
+            clock = self._plan_unit(unit, clock, durs, pauses, extra_phase)
+            self._approach = {}
+            k += len(unit)
         for h in self.plan.hands.values():
             for finger in list(h.open_contacts):
                 self._contact_off(h, finger, np.inf)

@@ -149,6 +149,35 @@ def synthesize_demo(
     -------
     Demo
     """
+    planner, plan = plan_demo(
+        task,
+        script,
+        rng,
+        set_name=set_name,
+        scene=scene,
+        mistakes=mistakes,
+        duration_scale=duration_scale,
+        mistake=mistake,
+    )
+    return _render(task, plan, planner, planner.scene, rng, set_name, demo_id, script, seed)
+
+
+def plan_demo(
+    task: Task,
+    script: str,
+    rng: np.random.Generator,
+    *,
+    set_name: str = "initial",
+    scene: Scene | None = None,
+    mistakes: float = 0.0,
+    duration_scale: float = 1.0,
+    mistake: str | None = None,
+) -> tuple[Planner, Plan]:
+    """The noise-free plan of one demonstration (the first half of :func:`synthesize_demo`).
+
+    Same parameters as :func:`synthesize_demo`; draws the same numbers from ``rng``. The
+    planner's ``scene`` is the sampled scene. Returns ``(planner, plan)``.
+    """
     if script not in task.scripts:
         raise PbdError(f"task {task.name!r} has no {script!r}", file=task.file)
     if scene is None:
@@ -165,8 +194,7 @@ def synthesize_demo(
         file=task.file,
         script_name=script,
     )
-    plan = planner.plan_demo()
-    return _render(task, plan, planner, sampled, rng, set_name, demo_id, script, seed)
+    return planner, planner.plan_demo()
 
 
 def _render(

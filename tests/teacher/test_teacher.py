@@ -212,7 +212,10 @@ def test_every_task_synthesizes(tmp_path, name):
 def test_dispatcher_prints_one_line_and_exits_1(monkeypatch, capsys, tmp_path):
     import pbd.cli
 
-    monkeypatch.setattr(pbd.cli, "_COMMAND_MODULES", (*pbd.cli._COMMAND_MODULES, "pbd.cli._synth"))
+    if "pbd.cli._synth" not in pbd.cli._COMMAND_MODULES:  # registered by the dispatcher now
+        monkeypatch.setattr(
+            pbd.cli, "_COMMAND_MODULES", (*pbd.cli._COMMAND_MODULES, "pbd.cli._synth")
+        )
     bad = tmp_path / "bad.yaml"
     bad.write_text("format: pbd.task/1\ntask: bad\n")
     assert pbd.cli.main(["synth", str(bad), "--out", str(tmp_path / "o")]) == 1

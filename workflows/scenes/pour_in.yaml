@@ -1,8 +1,8 @@
 # Scene pour_in (schemas/scene.schema.json).
 format: pbd.scene/1
 name: pour_in
-description: 'Pour-in (§5.2.2, setting 1): bottle (left hand) and cup (right hand) each on one of a 3x3
-  grid of table positions (never the same one).'
+description: 'Pour-in (§5.2.2, setting 1): cup (held by the left hand) and bottle (grasped and poured
+  by the right hand) each on one of a 3x3 grid of table positions (never the same one).'
 robot:
   name: adero
   base_pose: [0.3, 0, 0, 0, 0, 0.0]

@@ -1,6 +1,8 @@
 # Task pour_in (schemas/task.schema.json): bimanual pour-in, thesis §4.2.1 (Fig. 4.7), §5.2.2.
 # The left hand holds the cup on the table, the right hand grasps the bottle, carries it above
 # the cup, pours (tilt 90-120°), turns it upright, puts it back where it stood and lets go.
+# The bottle is carried high enough that its bottom clears the cup rim and the left fingers
+# around the cup when it tilts (the teacher's hand must not pass through the scene).
 format: pbd.task/1
 task: pour_in
 description: Bimanual pour-in (§4.2.1, Fig. 4.7; §5.2.2); second set (§4.4, Fig. 4.17) pours from the other side of the cup with a higher approach.
@@ -49,8 +51,8 @@ second_script:
   - {kind: grasp, name: right_grasp, hand: right, object: bottle, posture: power_cylindrical, force: [2.0, 4.0],
      duration: [0.5, 0.8], pause: [0.15, 0.4]}
   - {kind: transport, name: above_cup, hand: right, moving: bottle/opening, duration: [1.4, 2.0], pause: [0.15, 0.4],
-     target: {frame: cup/opening, orient: keep, offset: [0.07, 0.0, 0.12, 0, 0, 0], jitter: 0.008},
-     via: [{frame: cup/opening, orient: keep, offset: [0.02, 0.0, 0.25, 0, 0, 0]}]}
+     target: {frame: cup/opening, orient: keep, offset: [0.07, 0.0, 0.21, 0, 0, 0], jitter: 0.008},
+     via: [{frame: cup/opening, orient: keep, offset: [0.02, 0.0, 0.3, 0, 0, 0]}]}
   - {kind: pour, name: poured, hand: right, moving: bottle/opening, toward: cup/opening, angle: [1.57, 2.1],
      duration: [0.8, 1.2], pause: [0.3, 0.5]}
   - {kind: upright, name: upright, hand: right, moving: bottle/opening, duration: [0.7, 1.0], pause: [0.15, 0.4]}
