@@ -18,45 +18,27 @@ Absolute times are machine dependent.
 from __future__ import annotations
 
 import argparse
-import csv
-import os
 import sys
-import tempfile
-import time
-from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 import trimesh
 from numpy.typing import NDArray
 
+# benchmarks/world.py sits next to this script (sys.path[0] when run as one): the timing, row
+# and CSV helpers are shared so both files keep the same columns.
+from world import _row as _world_row
+from world import _time_calls, write_csv
+
 from pbd.spatial import matrix_from_rotvec, transform_from_rt
 from pbd.world import CollisionWorld, Shape, find_contacts
 
-FIELDS = ("robot", "operation", "calls", "mean_us", "median_us", "p95_us", "success_rate")
 N_LINKS = 30
 LINK_LENGTH = 0.08
 
 
-def _time_calls(fn: Callable[[int], object], n: int) -> NDArray[np.float64]:
-    out = np.empty(n)
-    for i in range(n):
-        t = time.perf_counter()
-        fn(i)
-        out[i] = (time.perf_counter() - t) * 1e6
-    return out
-
-
 def _row(op: str, t: NDArray[np.float64], rate: float | None = None) -> dict:
-    return {
-        "robot": "capsules30",
-        "operation": op,
-        "calls": len(t),
-        "mean_us": round(float(t.mean()), 3),
-        "median_us": round(float(np.median(t)), 3),
-        "p95_us": round(float(np.percentile(t, 95)), 3),
-        "success_rate": "" if rate is None else round(rate, 4),
-    }
+    return _world_row("capsules30", op, t, success=rate)
 
 
 def chain_poses(angles: NDArray[np.float64]) -> dict[str, NDArray[np.float64]]:
@@ -162,17 +144,6 @@ def bench_collision(n: int = 300, seed: int = 0) -> list[dict]:
 
     rows.append(_row("set_poses only", _time_calls(set_only, n)))
     return rows
-
-
-def write_csv(rows: list[dict], out: Path) -> None:
-    """Write rows atomically."""
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=out.parent, suffix=".tmp")
-    with os.fdopen(fd, "w", newline="") as fh:
-        w = csv.DictWriter(fh, FIELDS)
-        w.writeheader()
-        w.writerows(rows)
-    os.replace(tmp, out)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -386,39 +386,40 @@ class DirectionConstraint(CartesianConstraint):
 
 
 @dataclass(frozen=True, eq=False, kw_only=True)
-class ForceConstraint(CartesianConstraint):
-    """Force at force frame e1 (world vector, N) rotated into e23's orientation (Eq. 3.10)."""
+class _WrenchConstraint(CartesianConstraint):
+    """A world vector measured at force frame e1, rotated into e23's orientation (Eq. 3.10).
 
-    kind: ClassVar[str] = "force"
+    ``_measured`` names the :class:`WorldState` method that reads the vector.
+    """
+
+    _measured: ClassVar[str]
 
     def _operands(self, state: WorldState) -> tuple[NDArray[np.float64], ...]:
-        return (state.force(self.e1), state.frame_poses(self.e3))
+        return (getattr(state, self._measured)(self.e1), state.frame_poses(self.e3))
 
     @staticmethod
     def _f(*operands: NDArray[np.float64]) -> NDArray[np.float64]:
         return fn.f_vector(*operands)
 
     def inverse(self, r: ArrayLike, T_w_e2: ArrayLike, T_w_e3: ArrayLike) -> NDArray[np.float64]:
-        """World force vector ``(n, 3)`` whose value is ``r`` (``R_w_e3 r``)."""
+        """World vector ``(n, 3)`` at e1 whose value is ``r`` (``R_w_e3 r``)."""
         return fn.inverse_vector(r, T_w_e3)
 
 
 @dataclass(frozen=True, eq=False, kw_only=True)
-class MomentConstraint(CartesianConstraint):
+class ForceConstraint(_WrenchConstraint):
+    """Force at force frame e1 (world vector, N) rotated into e23's orientation (Eq. 3.10)."""
+
+    kind: ClassVar[str] = "force"
+    _measured: ClassVar[str] = "force"
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class MomentConstraint(_WrenchConstraint):
     """Moment at force frame e1 (world vector, N m) rotated into e23's orientation (Eq. 3.10)."""
 
     kind: ClassVar[str] = "moment"
-
-    def _operands(self, state: WorldState) -> tuple[NDArray[np.float64], ...]:
-        return (state.moment(self.e1), state.frame_poses(self.e3))
-
-    @staticmethod
-    def _f(*operands: NDArray[np.float64]) -> NDArray[np.float64]:
-        return fn.f_vector(*operands)
-
-    def inverse(self, r: ArrayLike, T_w_e2: ArrayLike, T_w_e3: ArrayLike) -> NDArray[np.float64]:
-        """World moment vector ``(n, 3)`` whose value is ``r`` (``R_w_e3 r``)."""
-        return fn.inverse_vector(r, T_w_e3)
+    _measured: ClassVar[str] = "moment"
 
 
 # -- contact constraints (Eq. 3.21–3.22) ---------------------------------------------------------
@@ -426,45 +427,45 @@ class MomentConstraint(CartesianConstraint):
 
 @dataclass(frozen=True, eq=False, kw_only=True)
 class _ContactConstraint(Constraint):
+    """A field of the contact query of bodies (e1, e2), rotated into e2's orientation.
+
+    ``_quantity`` names the :class:`~pbd.constraints.ContactQuery` field (world vectors).
+    """
+
     _n_frames: ClassVar[tuple[int, int | None]] = (2, 2)
+    _quantity: ClassVar[str]
 
     @property
     def value_dim(self) -> int:
         """Always 3."""
         return 3
 
-    def _rotate_into_e2(self, state: WorldState, v_w: NDArray[np.float64]) -> NDArray[np.float64]:
-        return fn.f_vector(v_w, state.frame_poses(self.frames[1]))
+    def value(self, state: WorldState) -> NDArray[np.float64]:
+        """``R_w_e2^T`` times the world contact vector of (e1, e2), ``(n, 3)``."""
+        q = state.contact(self.frames[0], self.frames[1])
+        return fn.f_vector(getattr(q, self._quantity), state.frame_poses(self.frames[1]))
 
 
 @dataclass(frozen=True, eq=False, kw_only=True)
 class ContactDistanceConstraint(_ContactConstraint):
     """Distance vector from body e1 to body e2 in e2's orientation, m (Eq. 3.21).
 
-    NaN (no contact information) gives distance ∞.
+    The value is ``R_w_e2^T d_con(e1, e2)``; NaN (no contact information) gives distance ∞.
     """
 
     kind: ClassVar[str] = "contact_distance"
-
-    def value(self, state: WorldState) -> NDArray[np.float64]:
-        """``R_w_e2^T d_con(e1, e2)``, ``(n, 3)``."""
-        q = state.contact(self.frames[0], self.frames[1])
-        return self._rotate_into_e2(state, q.distance)
+    _quantity: ClassVar[str] = "distance"
 
 
 @dataclass(frozen=True, eq=False, kw_only=True)
 class ContactDirectionConstraint(_ContactConstraint):
     """Contact normal on body e2 in e2's orientation, unit vector (Eq. 3.22).
 
-    NaN (no contact information) gives distance ∞.
+    The value is ``R_w_e2^T n_con(e1, e2)``; NaN (no contact information) gives distance ∞.
     """
 
     kind: ClassVar[str] = "contact_direction"
-
-    def value(self, state: WorldState) -> NDArray[np.float64]:
-        """``R_w_e2^T n_con(e1, e2)``, ``(n, 3)``."""
-        q = state.contact(self.frames[0], self.frames[1])
-        return self._rotate_into_e2(state, q.normal)
+    _quantity: ClassVar[str] = "normal"
 
 
 # -- configuration, temporal, collision, grasp quality -------------------------------------------

@@ -33,6 +33,7 @@ from pbd.constraints import Constraint
 from pbd.graph._model import (
     Arc,
     Frame,
+    Node,
     StrategyGraph,
     default_arc_id,
     update_constraint,
@@ -100,6 +101,55 @@ def _intersect(a: tuple[float, float], b: tuple[float, float], what: str) -> tup
     return (lo, hi)
 
 
+def _node_map(a: StrategyGraph, b: StrategyGraph, fixed: Mapping[str, str]) -> dict[str, str]:
+    """Ids of ``b``'s nodes in a graph combined with ``a``: ``fixed`` ones as given, the others
+    made unique against ``a``'s node ids (and each other)."""
+    node_map = dict(fixed)
+    taken = {n.id for n in a.nodes}
+    for n in b.nodes:
+        if n.id not in node_map:
+            node_map[n.id] = _fresh(n.id, taken)
+    return node_map
+
+
+def _remap_arcs(
+    arcs: Iterable[Arc],
+    node_map: Mapping[str, str],
+    taken: set[str],
+    taken_constraints: set[str] | None = None,
+) -> tuple[list[Arc], dict[str, str]]:
+    """Arcs with their end nodes renamed by ``node_map`` and fresh ids, and the old -> new arc
+    id map; with ``taken_constraints`` their constraints are also renamed apart from those."""
+    out, arc_map = [], {}
+    for x in arcs:
+        if taken_constraints is not None:
+            x = replace(x, constraints=_rename_constraints(x.constraints, taken_constraints))
+        y = _remap_arc(x, node_map, taken)
+        arc_map[x.id] = y.id
+        out.append(y)
+    return out, arc_map
+
+
+def _combine(
+    a: StrategyGraph,
+    b: StrategyGraph,
+    nodes: Sequence[Node],
+    node_map: Mapping[str, str],
+    taken_constraints: set[str],
+    name: str | None,
+) -> StrategyGraph:
+    """The graph of ``nodes`` with ``a``'s arcs and ``b``'s remapped arcs, frames merged and
+    ``b``'s heuristics re-pointed at the renamed arcs (superimpose and concatenate)."""
+    b_arcs, arc_map = _remap_arcs(b.arcs, node_map, {x.id for x in a.arcs}, taken_constraints)
+    return StrategyGraph(
+        name=name or a.name,
+        nodes=tuple(nodes),
+        arcs=(*a.arcs, *b_arcs),
+        frames=_merge_frames(a.frames, b.frames, node_map),
+        heuristics=(*a.heuristics, *_remap_heuristics(b.heuristics, arc_map)),
+    )
+
+
 def superimpose(a: StrategyGraph, b: StrategyGraph, name: str | None = None) -> StrategyGraph:
     """Superimposition of two models (App. B.2, Fig. B.1c).
 
@@ -109,11 +159,7 @@ def superimpose(a: StrategyGraph, b: StrategyGraph, name: str | None = None) -> 
     sa, ea, sb, eb = a.source, a.sink, b.source, b.sink
     if sa == ea or sb == eb:
         raise ValidationError("superimpose: both graphs need a source distinct from the sink")
-    node_map = {sb: sa, eb: ea}
-    taken_nodes = {n.id for n in a.nodes}
-    for n in b.nodes:
-        if n.id not in node_map:
-            node_map[n.id] = _fresh(n.id, taken_nodes)
+    node_map = _node_map(a, b, {sb: sa, eb: ea})
     taken_c = {c.id for c in a.iter_constraints()}
     nodes = []
     for n in a.nodes:
@@ -130,22 +176,7 @@ def superimpose(a: StrategyGraph, b: StrategyGraph, name: str | None = None) -> 
                     n, id=node_map[n.id], constraints=_rename_constraints(n.constraints, taken_c)
                 )
             )
-    taken_a = {x.id for x in a.arcs}
-    arcs = list(a.arcs)
-    arc_map = {}
-    for x in b.arcs:
-        y = _remap_arc(
-            replace(x, constraints=_rename_constraints(x.constraints, taken_c)), node_map, taken_a
-        )
-        arc_map[x.id] = y.id
-        arcs.append(y)
-    return StrategyGraph(
-        name=name or a.name,
-        nodes=tuple(nodes),
-        arcs=tuple(arcs),
-        frames=_merge_frames(a.frames, b.frames, node_map),
-        heuristics=(*a.heuristics, *_remap_heuristics(b.heuristics, arc_map)),
-    )
+    return _combine(a, b, nodes, node_map, taken_c, name)
 
 
 def simplify(g: StrategyGraph) -> StrategyGraph:
@@ -186,12 +217,7 @@ def _merge_one_node_pair(g: StrategyGraph) -> StrategyGraph | None:
             continue
         keep = mergeable[0]
         node_map = {n.id: keep}
-        taken: set[str] = set()
-        arcs, arc_map = [], {}
-        for x in g.arcs:
-            y = _remap_arc(x, node_map, taken)
-            arc_map[x.id] = y.id
-            arcs.append(y)
+        arcs, arc_map = _remap_arcs(g.arcs, node_map, set())
         frames = [replace(f, node=keep) if f.node == n.id else f for f in g.frames]
         return replace(
             g,
@@ -213,11 +239,7 @@ def concatenate(a: StrategyGraph, b: StrategyGraph, name: str | None = None) -> 
     ea, sb = a.sink, b.source
     e_node, s_node = a.node(ea), b.node(sb)
     delta = e_node.time[0] - s_node.time[0]
-    node_map = {sb: ea}
-    taken_nodes = {n.id for n in a.nodes}
-    for n in b.nodes:
-        if n.id != sb:
-            node_map[n.id] = _fresh(n.id, taken_nodes)
+    node_map = _node_map(a, b, {sb: ea})
     taken_c = {c.id for c in a.iter_constraints()}
     joined = replace(
         e_node,
@@ -239,22 +261,7 @@ def concatenate(a: StrategyGraph, b: StrategyGraph, name: str | None = None) -> 
                     constraints=_rename_constraints(n.constraints, taken_c),
                 )
             )
-    taken_a = {x.id for x in a.arcs}
-    arcs = list(a.arcs)
-    arc_map = {}
-    for x in b.arcs:
-        y = _remap_arc(
-            replace(x, constraints=_rename_constraints(x.constraints, taken_c)), node_map, taken_a
-        )
-        arc_map[x.id] = y.id
-        arcs.append(y)
-    return StrategyGraph(
-        name=name or a.name,
-        nodes=tuple(nodes),
-        arcs=tuple(arcs),
-        frames=_merge_frames(a.frames, b.frames, node_map),
-        heuristics=(*a.heuristics, *_remap_heuristics(b.heuristics, arc_map)),
-    )
+    return _combine(a, b, nodes, node_map, taken_c, name)
 
 
 def decompose(g: StrategyGraph, node_id: str) -> tuple[StrategyGraph, StrategyGraph]:

@@ -363,6 +363,16 @@ class RecordingWriter(JsonMcapWriter):
     def _ns(self, times: NDArray[np.float64]) -> NDArray[np.int64]:
         return ns_from_seconds(times, self.time_origin_ns)
 
+    def _side_rows(
+        self, template: str, side: str, times: ArrayLike, **arrays: tuple[ArrayLike, int]
+    ) -> tuple[str, NDArray[np.float64], list[NDArray[np.float64]]]:
+        """Checked inputs of a per-hand channel: its topic (``template`` with ``{side}``), the
+        times ``(n,)`` and each of ``arrays`` (``name=(values, k)``) as ``(n, k)`` rows."""
+        _check_side(side)
+        topic = template.format(side=side)
+        t = _check_times(times, topic)
+        return topic, t, [_rows(x, k, t, topic, name) for name, (x, k) in arrays.items()]
+
     def write_wrist(
         self,
         side: str,
@@ -385,11 +395,9 @@ class RecordingWriter(JsonMcapWriter):
         frame_id : str
             Frame of the poses.
         """
-        _check_side(side)
-        topic = f"/tracker/{side}/wrist"
-        t = _check_times(times, topic)
-        p = _rows(positions, 3, t, topic, "positions")
-        q = _rows(quats, 4, t, topic, "quats")
+        topic, t, (p, q) = self._side_rows(
+            "/tracker/{side}/wrist", side, times, positions=(positions, 3), quats=(quats, 4)
+        )
         ns = self._ns(t)
         self.write_messages(topic, DEMO_CHANNELS[topic], ns, pose_messages(ns, p, q, frame_id))
 
@@ -414,10 +422,7 @@ class RecordingWriter(JsonMcapWriter):
         frame_id : str, optional
             Hand frame; default ``<side>_hand``.
         """
-        _check_side(side)
-        topic = f"/glove/{side}/joints"
-        t = _check_times(times, topic)
-        a = _rows(angles, 20, t, topic, "angles")
+        topic, t, (a,) = self._side_rows("/glove/{side}/joints", side, times, angles=(angles, 20))
         if len(names) != 20:
             raise ValueError(f"{topic}: names must have 20 entries, got {len(names)}")
         ns = self._ns(t)
@@ -435,10 +440,7 @@ class RecordingWriter(JsonMcapWriter):
         forces : array_like, shape (n, 5)
             Fingertip force magnitudes, N, in :data:`FINGERS` order.
         """
-        _check_side(side)
-        topic = f"/tactile/{side}/forces"
-        t = _check_times(times, topic)
-        f = _rows(forces, 5, t, topic, "forces")
+        topic, t, (f,) = self._side_rows("/tactile/{side}/forces", side, times, forces=(forces, 5))
         ns = self._ns(t)
         self.write_messages(topic, DEMO_CHANNELS[topic], ns, force_messages(ns, side, FINGERS, f))
 

@@ -7,20 +7,21 @@ from typing import Any, ClassVar
 import numpy as np
 import trimesh
 from numpy.typing import ArrayLike, NDArray
-from scipy.spatial import ConvexHull as _QHull
-from scipy.spatial import QhullError
 from scipy.spatial.transform import Rotation
 
-from pbd._errors import ValidationError
-from pbd.regions._base import Region
 from pbd.regions._common import (
-    FIT_RTOL,
+    Bounded,
     Frame,
+    FrameRegion,
     as_vector,
     canonical_rotvec,
+    check_bounds,
+    check_eps,
     check_keys,
     check_n,
+    fit_tol,
     floats,
+    hull_vertices,
     multistart_minimize,
     pca_frames,
     rotate_small,
@@ -29,22 +30,12 @@ from pbd.regions._common import (
 from pbd.spatial import check_points
 
 
-def hull_vertices(P: NDArray[np.float64]) -> NDArray[np.float64]:
-    """The extreme points of ``P`` ``(n, 3)`` (all points when the hull is degenerate)."""
-    if P.shape[0] < 5:
-        return P
-    try:
-        return P[_QHull(P).vertices]
-    except QhullError:
-        return P
-
-
 def _box_area(ext: NDArray[np.float64]) -> NDArray[np.float64]:
     a, b, c = ext[..., 0], ext[..., 1], ext[..., 2]
     return 2.0 * (a * b + b * c + a * c)
 
 
-class Box(Region):
+class Box(Bounded, FrameRegion):
     """Oriented box: ``y = R^T (x - center)``, inside iff ``lower <= y <= upper`` (Eq. 3.27).
 
     Parameters
@@ -65,27 +56,14 @@ class Box(Region):
     kind: ClassVar[str] = "box"
 
     def __init__(self, center: ArrayLike, rotation: ArrayLike, lower: ArrayLike, upper: ArrayLike):
-        self.frame = Frame(center, rotation)
+        self._set_frame(center, rotation)
         self.lower = np.array(lower, dtype=np.float64).reshape(3)
         self.upper = np.array(upper, dtype=np.float64).reshape(3)
         if np.any(self.lower > self.upper):
             raise ValueError("box lower must be <= upper elementwise")
         # Precomputed for the hot paths: y - lo >= 0 and hi - y >= 0 with y = X R - c R.
-        self._cR = self.frame.center @ self.frame.R
         self._lo = self.lower + self._cR
         self._hi = self.upper + self._cR
-
-    @property
-    def center(self) -> NDArray[np.float64]:
-        return self.frame.center
-
-    @property
-    def rotation(self) -> NDArray[np.float64]:
-        return self.frame.rotvec
-
-    @property
-    def dim(self) -> int:
-        return 3
 
     def _rot(self, X: ArrayLike) -> NDArray[np.float64]:
         # X R equals R^T (x - c) + c R: one matmul, the centre folded into the bounds.
@@ -158,25 +136,16 @@ class Box(Region):
         center = frame.world(c_local[None])[0]
         frame = Frame(center, rotvec)
         Y = frame.local(P)
-        tol = FIT_RTOL * (1.0 + np.abs(P).max())
+        tol = fit_tol(P)
         return cls(center, rotvec, Y.min(axis=0) - tol, Y.max(axis=0) + tol)
 
     def enlarge(self, eps: float) -> Box:
         """Every face moved out by ``eps``: the smallest box holding all eps-balls."""
-        eps = float(eps)
-        if eps < 0:
-            raise ValueError(f"eps must be >= 0, got {eps}")
+        eps = check_eps(eps)
         return Box(self.center, self.rotation, self.lower - eps, self.upper + eps)
-
-    def widths(self) -> NDArray[np.float64]:
-        """Edge lengths along the local axes ``(3,)``."""
-        return self.upper - self.lower
 
     def surface_area(self) -> float:
         return float(_box_area(self.widths()))
-
-    def volume(self) -> float:
-        return float(np.prod(self.widths()))
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -194,9 +163,7 @@ class Box(Region):
         r = as_vector(d["rotation"], f"{path}.rotation", 3)
         lo = as_vector(d["lower"], f"{path}.lower", 3)
         hi = as_vector(d["upper"], f"{path}.upper", 3)
-        bad = np.flatnonzero(lo > hi)
-        if bad.size:
-            raise ValidationError(f"lower[{bad[0]}] must be <= upper[{bad[0]}]", where=path)
+        check_bounds(lo, hi, path)
         return cls(c, r, lo, hi)
 
     def __repr__(self) -> str:

@@ -1,4 +1,5 @@
-"""Shared machinery of the region types: parameter checks, frames, angles, 2-D distances, fitting.
+"""Shared machinery of the region types: parameter checks, frames, angles, 2-D distances, fitting,
+and the private bases of the local-frame regions (box) and the sectors (sphere, cone, cylinder).
 
 Nothing here is public; the region classes re-use it so each closed form is written once.
 """
@@ -6,15 +7,19 @@ Nothing here is public; the region classes re-use it so each closed form is writ
 from __future__ import annotations
 
 import math
+from abc import abstractmethod
 from collections.abc import Callable, Iterable, Mapping, Sequence
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import minimize
+from scipy.spatial import ConvexHull as _QHull
+from scipy.spatial import QhullError
 
 from pbd._errors import ValidationError
-from pbd.spatial import matrix_from_rotvec, rotvec_from_matrix
+from pbd.regions._base import Region
+from pbd.spatial import check_points, matrix_from_rotvec, rotvec_from_matrix
 
 TWO_PI = 2.0 * math.pi
 #: Fits keep the centre / axis / apex within this many data extents of the centroid: farther
@@ -24,6 +29,9 @@ MAX_REACH = 10.0
 #: Relative tolerance by which fitted parameters are widened so that the training points are
 #: contained despite floating-point rounding in the local-frame transform.
 FIT_RTOL = 1e-9
+
+#: Angular margin (rad) by which fitted arcs and polar ranges are widened, for the same reason.
+ANGLE_TOL = 1e-9
 
 
 # --------------------------------------------------------------------------------------------
@@ -97,6 +105,21 @@ def as_range(value: Any, path: str, names: tuple[str, str]) -> tuple[float, floa
     return float(a[0]), float(a[1])
 
 
+def as_nonneg_range(value: Any, path: str, names: tuple[str, str]) -> tuple[float, float]:
+    """A ``[lo, hi]`` pair with ``0 <= lo <= hi``."""
+    lo, hi = as_range(value, path, names)
+    if lo < 0:
+        raise ValidationError(f"{names[0]} must be >= 0", where=path)
+    return lo, hi
+
+
+def check_bounds(lo: NDArray[np.float64], hi: NDArray[np.float64], path: str) -> None:
+    """Raise :class:`ValidationError` unless ``lo <= hi`` elementwise (box-like regions)."""
+    bad = np.flatnonzero(lo > hi)
+    if bad.size:
+        raise ValidationError(f"lower[{bad[0]}] must be <= upper[{bad[0]}]", where=path)
+
+
 def as_angle_range(value: Any, path: str) -> tuple[float, float]:
     """An azimuth range ``[a0, a1]`` with ``0 <= a1 - a0 <= 2 pi`` (tiny overshoot clipped)."""
     a0, a1 = as_range(value, path, ("a0", "a1"))
@@ -108,6 +131,25 @@ def as_angle_range(value: Any, path: str) -> tuple[float, float]:
 def floats(a: ArrayLike) -> list:
     """Nested plain-float lists for YAML."""
     return np.asarray(a, dtype=np.float64).tolist()
+
+
+def pair(value: ArrayLike) -> tuple[float, float]:
+    """A ``(lo, hi)`` tuple of plain floats from anything with two numbers."""
+    lo, hi = np.reshape(value, 2)
+    return float(lo), float(hi)
+
+
+def check_eps(eps: float) -> float:
+    """The enlargement margin as a float, ``ValueError`` if negative."""
+    eps = float(eps)
+    if eps < 0:
+        raise ValueError(f"eps must be >= 0, got {eps}")
+    return eps
+
+
+def fit_tol(P: NDArray[np.float64]) -> float:
+    """Absolute widening of fitted parameters for points ``P`` (see :data:`FIT_RTOL`)."""
+    return FIT_RTOL * (1.0 + float(np.abs(P).max()))
 
 
 # --------------------------------------------------------------------------------------------
@@ -208,6 +250,66 @@ def rotate_small(R0: NDArray[np.float64], r: NDArray[np.float64]) -> NDArray[np.
     return matrix_from_rotvec(r) @ R0
 
 
+def hull_vertices(P: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The extreme points of ``P`` ``(n, 3)`` (all points when the hull is degenerate)."""
+    if P.shape[0] < 5:
+        return P
+    try:
+        return P[_QHull(P).vertices]
+    except QhullError:
+        return P
+
+
+def fit_sample(
+    points: ArrayLike, max_points: int, random_state: int, hull_first: bool = False
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], float]:
+    """The points a frame fit works on: ``(P, mu, S, scale)``.
+
+    ``P`` ``(n, 3)`` are the checked points, ``mu`` their centroid, ``S`` the centred points the
+    objective uses (at most ``max_points`` drawn at random, seeded by ``random_state``, preceded
+    by up to ``max_points`` centred hull vertices if ``hull_first``) and ``scale`` their
+    largest absolute coordinate (1 for a single point).
+    """
+    P = check_points(points, 3)
+    if P.shape[0] == 0:
+        raise ValueError("fit needs at least one point")
+    mu = P.mean(axis=0)
+    S = P - mu
+    if S.shape[0] > max_points:
+        pick = np.random.default_rng(random_state).choice(S.shape[0], max_points, replace=False)
+        if hull_first:
+            H = hull_vertices(P) - mu
+            S = np.vstack([H[:max_points], S[pick]])
+        else:
+            S = S[pick]
+    scale = float(np.abs(S).max()) or 1.0
+    return P, mu, S, scale
+
+
+def fit_origin_frame(
+    tight: Callable[[NDArray[np.float64]], tuple[float, ...]],
+    S: NDArray[np.float64],
+    mu: NDArray[np.float64],
+    scale: float,
+    starts: Sequence[NDArray[np.float64]],
+) -> Frame:
+    """Frame minimising the area ``tight(Y)[-1]`` of a region whose origin is free.
+
+    The 6 variables are the absolute rotation vector and the origin offset from the centroid
+    ``mu`` in units of ``scale``; the origin stays within ``MAX_REACH`` data extents of ``mu``.
+    ``S`` are the centred points, ``starts`` the initial variables (screened multistart).
+    """
+
+    def objective(x):
+        reach = float(np.linalg.norm(x[3:]))
+        if reach > MAX_REACH:  # keep the origin near the data (see MAX_REACH)
+            return 1e12 * (1.0 + reach)
+        return tight((S - x[3:] * scale) @ matrix_from_rotvec(x[:3]))[-1]
+
+    x = multistart_minimize(objective, starts, 0.1, keep=3)
+    return Frame(mu + x[3:] * scale, canonical_rotvec(matrix_from_rotvec(x[:3])))
+
+
 # --------------------------------------------------------------------------------------------
 # angles
 # --------------------------------------------------------------------------------------------
@@ -231,6 +333,25 @@ def in_arc(phi: NDArray[np.float64], a0: float, width: float) -> NDArray[np.bool
     if width >= TWO_PI:
         return np.ones(phi.shape, dtype=bool)
     return np.mod(phi - a0, TWO_PI) <= width
+
+
+def widen_arc(a0: float, a1: float, da: float | None) -> tuple[float, float]:
+    """The arc ``[a0, a1]`` widened by ``da`` per end; the full circle ``[-pi, pi]`` when ``da``
+    is None or the widened arc reaches 2 pi."""
+    if da is not None:
+        a0, a1 = a0 - da, a1 + da
+        if a1 - a0 < TWO_PI:
+            return a0, a1
+    return -math.pi, math.pi
+
+
+def widen_fitted_arc(a0: float, width: float) -> tuple[float, float]:
+    """A fitted arc ``(a0, width)`` widened by :data:`ANGLE_TOL` per end (full stays full)."""
+    if width < TWO_PI:
+        a0, width = a0 - ANGLE_TOL, width + 2 * ANGLE_TOL
+        if width >= TWO_PI:
+            a0, width = -math.pi, TWO_PI
+    return a0, width
 
 
 def covering_arc(phi: NDArray[np.float64]) -> tuple[float, float]:
@@ -295,6 +416,41 @@ def annular_sector_nearest(
     return np.where(ok, nu, su), np.where(ok, nv, sv)
 
 
+def nearest_azimuth(phi: NDArray[np.float64], a0: float, width: float) -> NDArray[np.float64]:
+    """Azimuth of the region's nearest meridian half-plane: ``phi`` itself if on the arc, else
+    the circularly nearer arc end (distance decreases monotonically towards it)."""
+    if width >= TWO_PI:
+        return phi
+    off = np.mod(phi - a0, TWO_PI)
+    on = off <= width
+    to_start = TWO_PI - off
+    to_end = off - width
+    end = np.where(to_start <= to_end, a0, a0 + width)
+    return np.where(on, phi, end)
+
+
+def revolved_nearest(
+    Y: NDArray[np.float64],
+    a0: float,
+    width: float,
+    nearest_2d: Callable[
+        [NDArray[np.float64], NDArray[np.float64]], tuple[NDArray[np.float64], NDArray[np.float64]]
+    ],
+) -> NDArray[np.float64]:
+    """Nearest point ``(n, 3)`` of a planar region revolved about local z over an azimuth arc.
+
+    ``nearest_2d(s, z) -> (ns, nz)`` is the nearest point of the planar region in a meridian
+    half-plane (``s`` from the axis, ``z`` along it). The nearest point lies in the point's own
+    meridian when its azimuth is on the arc, otherwise in that of the circularly nearer arc end
+    (sphere and cone sectors), where ``s`` is the signed distance from the axis.
+    """
+    rho = np.hypot(Y[:, 0], Y[:, 1])
+    phi = np.arctan2(Y[:, 1], Y[:, 0])
+    astar = nearest_azimuth(phi, a0, width)
+    ns, nz = nearest_2d(rho * np.cos(phi - astar), Y[:, 2])
+    return np.column_stack([ns * np.cos(astar), ns * np.sin(astar), nz])
+
+
 def polygon_nearest(
     u: NDArray[np.float64], v: NDArray[np.float64], V: NDArray[np.float64]
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]:
@@ -353,3 +509,119 @@ def check_n(n: int) -> int:
     if n < 0:
         raise ValueError(f"n must be >= 0, got {n}")
     return n
+
+
+# --------------------------------------------------------------------------------------------
+# region bases: a rotated local frame, and sectors (ranges in that frame, one of them azimuth)
+# --------------------------------------------------------------------------------------------
+
+
+class Bounded:
+    """Mixin for regions given by per-axis offsets ``lower <= upper`` (box, hypercube)."""
+
+    lower: NDArray[np.float64]
+    upper: NDArray[np.float64]
+
+    def widths(self) -> NDArray[np.float64]:
+        """Edge lengths ``upper - lower`` along the (local) axes ``(k,)``."""
+        return self.upper - self.lower
+
+    def volume(self) -> float:
+        return float(np.prod(self.widths()))
+
+
+class FrameRegion(Region):
+    """A region in R^3 defined in a local frame ``y = R^T (x - center)`` (box and sectors).
+
+    Subclasses call :meth:`_set_frame` first in ``__init__``.
+    """
+
+    frame: Frame
+
+    def _set_frame(self, center: ArrayLike, rotation: ArrayLike) -> None:
+        self.frame = Frame(center, rotation)
+        # X R - c R equals R^T (x - c): the hot paths use one matmul and one subtraction
+        self._cR = self.frame.center @ self.frame.R
+
+    @property
+    def center(self) -> NDArray[np.float64]:
+        return self.frame.center
+
+    @property
+    def rotation(self) -> NDArray[np.float64]:
+        return self.frame.rotvec
+
+    @property
+    def dim(self) -> int:
+        return 3
+
+    def _local(self, X: ArrayLike) -> NDArray[np.float64]:
+        Y = check_points(X, 3) @ self.frame.R
+        Y -= self._cR
+        return Y
+
+
+class SectorRegion(FrameRegion):
+    """A sphere, cone or cylinder sector: three ranges in the local frame, one the azimuth.
+
+    ``ranges`` names the three range attributes in constructor (and dict) order; subclasses
+    implement ``_inside(Y)`` and ``_nearest_local(Y)`` on local points ``(n, 3)`` and
+    ``_parse_ranges(d, path)``, which checks the three ranges of a dict form.
+    """
+
+    ranges: ClassVar[tuple[str, str, str]]
+    angle: tuple[float, float]
+
+    def _set_angle(self, angle: ArrayLike) -> None:
+        self.angle = pair(angle)
+        w = self.angle[1] - self.angle[0]
+        if not 0 <= w <= TWO_PI * (1 + 1e-12):
+            raise ValueError(f"{self.kind} angle needs 0 <= a1 - a0 <= 2 pi, got {self.angle}")
+        self._width = min(w, TWO_PI)
+        self._full = self._width >= TWO_PI
+
+    @abstractmethod
+    def _inside(self, Y: NDArray[np.float64]) -> NDArray[np.bool_]:
+        """Inclusion of local points ``Y`` ``(n, 3)``."""
+
+    @abstractmethod
+    def _nearest_local(self, Y: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Nearest region point ``(n, 3)`` of local points ``Y``, in local coordinates."""
+
+    def contains(self, X: ArrayLike, **kw: Any) -> NDArray[np.bool_]:
+        return self._inside(self._local(X))
+
+    def distance(self, X: ArrayLike, **kw: Any) -> NDArray[np.float64]:
+        Y = self._local(X)
+        D = self._nearest_local(Y) - Y
+        # exact zeros inside (the meridian round trip leaves ~1e-17)
+        return np.where(self._inside(Y), 0.0, np.sqrt(np.einsum("ij,ij->i", D, D)))
+
+    def project(self, X: ArrayLike) -> NDArray[np.float64]:
+        """Nearest point of the region ``(n, 3)`` (exact)."""
+        return self.frame.world(self._nearest_local(self._local(X)))
+
+    def to_dict(self) -> dict[str, Any]:
+        d: dict[str, Any] = {
+            "type": self.kind,
+            "center": floats(self.center),
+            "rotation": floats(self.rotation),
+        }
+        d.update((name, list(getattr(self, name))) for name in self.ranges)
+        return d
+
+    @classmethod
+    @abstractmethod
+    def _parse_ranges(cls, d: Mapping[str, Any], path: str) -> tuple[tuple[float, float], ...]:
+        """The three checked ranges of dict form ``d`` (errors name ``path``), in order."""
+
+    @classmethod
+    def _from_dict(cls, d: dict[str, Any], path: str) -> SectorRegion:
+        check_keys(d, ("center", "rotation", *cls.ranges), path)
+        c = as_vector(d["center"], f"{path}.center", 3)
+        r = as_vector(d["rotation"], f"{path}.rotation", 3)
+        return cls(c, r, *cls._parse_ranges(d, path))
+
+    def __repr__(self) -> str:
+        inner = ", ".join(f"{name}={getattr(self, name)}" for name in self.ranges)
+        return f"{type(self).__name__}({inner})"

@@ -10,30 +10,31 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.spatial.transform import Rotation
 
 from pbd._errors import ValidationError
-from pbd.regions._base import Region
 from pbd.regions._common import (
-    FIT_RTOL,
-    MAX_REACH,
+    ANGLE_TOL,
     TWO_PI,
     Frame,
+    SectorRegion,
     as_angle_range,
+    as_nonneg_range,
     as_range,
-    as_vector,
     canonical_rotvec,
-    check_keys,
+    check_eps,
     check_n,
     covering_arc,
-    floats,
+    fit_origin_frame,
+    fit_sample,
+    fit_tol,
     frame_towards,
     in_arc,
-    multistart_minimize,
+    pair,
     pca_frames,
     polygon_nearest,
+    revolved_nearest,
+    widen_arc,
+    widen_fitted_arc,
 )
-from pbd.regions._sphere import nearest_azimuth
-from pbd.spatial import check_points, matrix_from_rotvec
 
-_ANGLE_TOL = 1e-9
 _MAX_POLAR = math.pi / 2 - 1e-9
 
 
@@ -71,7 +72,7 @@ def _tight(Y: NDArray[np.float64]):
     return (float(H0.flat[i]), h1, aa, float(W.flat[m]), float(P0.flat[j]), tmax, float(A.min()))
 
 
-class Cone(Region):
+class Cone(SectorRegion):
     """Cone sector with height, azimuth and polar ranges, apex at ``center`` (Eq. 3.32–3.35).
 
     With ``y = R^T (x - center)``, ``rho = hypot(y0, y1)``, azimuth ``phi = atan2(y1, y0)`` and the
@@ -100,6 +101,7 @@ class Cone(Region):
     """
 
     kind: ClassVar[str] = "cone"
+    ranges: ClassVar[tuple[str, str, str]] = ("height", "angle", "polar")
 
     def __init__(
         self,
@@ -109,45 +111,19 @@ class Cone(Region):
         angle: ArrayLike = (-math.pi, math.pi),
         polar: ArrayLike = (0.0, math.pi / 4),
     ):
-        self.frame = Frame(center, rotation)
-        self.height = tuple(float(v) for v in np.reshape(height, 2))
-        self.angle = tuple(float(v) for v in np.reshape(angle, 2))
-        self.polar = tuple(float(v) for v in np.reshape(polar, 2))
+        self._set_frame(center, rotation)
+        self.height = pair(height)
+        self.polar = pair(polar)
         if not 0 <= self.height[0] <= self.height[1]:
             raise ValueError(f"cone height needs 0 <= h0 <= h1, got {self.height}")
         if not 0 <= self.polar[0] <= self.polar[1] < math.pi / 2:
             raise ValueError(f"cone polar needs 0 <= p0 <= p1 < pi/2, got {self.polar}")
-        w = self.angle[1] - self.angle[0]
-        if not 0 <= w <= TWO_PI * (1 + 1e-12):
-            raise ValueError(f"cone angle needs 0 <= a1 - a0 <= 2 pi, got {self.angle}")
-        self._width = min(w, TWO_PI)
-        self._full = self._width >= TWO_PI
-        self._cR = self.frame.center @ self.frame.R
+        self._set_angle(angle)
         h0, h1 = self.height
         t0, t1 = (math.tan(p) for p in self.polar)
         self._t2 = (t0 * t0, t1 * t1)
         # meridian quadrilateral in (s, z), counter-clockwise
         self._quad = np.array([[h0 * t0, h0], [h0 * t1, h0], [h1 * t1, h1], [h1 * t0, h1]])
-
-    @property
-    def center(self) -> NDArray[np.float64]:
-        return self.frame.center
-
-    @property
-    def rotation(self) -> NDArray[np.float64]:
-        return self.frame.rotvec
-
-    @property
-    def dim(self) -> int:
-        return 3
-
-    def _local(self, X: ArrayLike) -> NDArray[np.float64]:
-        Y = check_points(X, 3) @ self.frame.R
-        Y -= self._cR
-        return Y
-
-    def contains(self, X: ArrayLike, **kw: Any) -> NDArray[np.bool_]:
-        return self._inside(self._local(X))
 
     def _inside(self, Y: NDArray[np.float64]) -> NDArray[np.bool_]:
         h0, h1 = self.height
@@ -164,22 +140,10 @@ class Cone(Region):
         return ok
 
     def _nearest_local(self, Y: NDArray[np.float64]) -> NDArray[np.float64]:
-        rho = np.hypot(Y[:, 0], Y[:, 1])
-        phi = np.arctan2(Y[:, 1], Y[:, 0])
-        astar = nearest_azimuth(phi, self.angle[0], self._width)
-        s = rho * np.cos(phi - astar)
-        ns, nz, _ = polygon_nearest(s, Y[:, 2], self._quad)
-        return np.column_stack([ns * np.cos(astar), ns * np.sin(astar), nz])
+        def meridian(s, z):
+            return polygon_nearest(s, z, self._quad)[:2]
 
-    def distance(self, X: ArrayLike, **kw: Any) -> NDArray[np.float64]:
-        Y = self._local(X)
-        D = self._nearest_local(Y) - Y
-        # exact zeros inside (the meridian round trip leaves ~1e-17)
-        return np.where(self._inside(Y), 0.0, np.sqrt(np.einsum("ij,ij->i", D, D)))
-
-    def project(self, X: ArrayLike) -> NDArray[np.float64]:
-        """Nearest point of the region ``(n, 3)`` (exact)."""
-        return self.frame.world(self._nearest_local(self._local(X)))
+        return revolved_nearest(Y, self.angle[0], self._width, meridian)
 
     def sample(self, n: int, rng: np.random.Generator, **kw: Any) -> NDArray[np.float64]:
         """Uniform in volume: the cross-section grows with ``z^2`` so ``z = cbrt(U(h0^3, h1^3))``;
@@ -213,14 +177,7 @@ class Cone(Region):
         extents of the centroid. The final parameters are tight around all
         points (a local search, like the other fits).
         """
-        P = check_points(points, 3)
-        if P.shape[0] == 0:
-            raise ValueError("fit needs at least one point")
-        mu = P.mean(axis=0)
-        S = P - mu
-        if S.shape[0] > max_points:
-            S = S[np.random.default_rng(random_state).choice(S.shape[0], max_points, replace=False)]
-        scale = float(np.abs(S).max()) or 1.0
+        P, mu, S, scale = fit_sample(points, max_points, random_state)
         rng = np.random.default_rng(random_state)
         dirs = [sign * R0[:, 2] for R0 in pca_frames(S) for sign in (1.0, -1.0)]
         dirs += list(Rotation.random(n_random_starts, random_state=rng).apply([0.0, 0.0, 1.0]))
@@ -231,32 +188,22 @@ class Cone(Region):
                 apex = -d * (reach + k * scale)
                 starts.append(np.concatenate([canonical_rotvec(frame_towards(d)), apex / scale]))
 
-        def objective(x):
-            reach = float(np.linalg.norm(x[3:]))
-            if reach > MAX_REACH:  # keep the centre near the data (see MAX_REACH)
-                return 1e12 * (1.0 + reach)
-            return _tight((S - x[3:] * scale) @ matrix_from_rotvec(x[:3]))[-1]
-
-        x = multistart_minimize(objective, starts, 0.1, keep=3)
-        rotvec = canonical_rotvec(matrix_from_rotvec(x[:3]))
-        frame = Frame(mu + x[3:] * scale, rotvec)
+        frame = fit_origin_frame(_tight, S, mu, scale, starts)
+        rotvec = frame.rotvec
         h0, h1, a0, w, p0, p1, area = _tight(frame.local(P))
         if area >= 1e12:  # the subset optimum misses some point: back off along the axis
             axis = frame.R[:, 2]
             back = float(np.max(-(P - frame.center) @ axis)) + 1e-3 * scale
             frame = Frame(frame.center - axis * (back + scale), rotvec)
             h0, h1, a0, w, p0, p1, area = _tight(frame.local(P))
-        tol = FIT_RTOL * (1.0 + np.abs(P).max())
-        if w < TWO_PI:
-            a0, w = a0 - _ANGLE_TOL, w + 2 * _ANGLE_TOL
-            if w >= TWO_PI:
-                a0, w = -math.pi, TWO_PI
+        tol = fit_tol(P)
+        a0, w = widen_fitted_arc(a0, w)
         return cls(
             frame.center,
             rotvec,
             (max(h0 - tol, 0.0), h1 + tol),
             (a0, a0 + w),
-            (max(p0 - _ANGLE_TOL, 0.0), min(p1 + _ANGLE_TOL, _MAX_POLAR)),
+            (max(p0 - ANGLE_TOL, 0.0), min(p1 + ANGLE_TOL, _MAX_POLAR)),
         )
 
     def enlarge(self, eps: float) -> Cone:
@@ -271,9 +218,7 @@ class Cone(Region):
         widens by ``asin(eps / (h0 tan p0))`` per end, or becomes the full circle when
         ``h0 tan p0 <= eps``.
         """
-        eps = float(eps)
-        if eps < 0:
-            raise ValueError(f"eps must be >= 0, got {eps}")
+        eps = check_eps(eps)
         if eps == 0:
             return Cone(self.center, self.rotation, self.height, self.angle, self.polar)
         h0, h1 = self.height
@@ -291,13 +236,7 @@ class Cone(Region):
             p0n = max(math.atan(h0 * math.tan(p0) / (h0 + d)) - math.asin(eps / (h0 + d)), 0.0)
         if not self._full:
             rmin = h0 * math.tan(p0)
-            if rmin > eps:
-                da = math.asin(eps / rmin)
-                a0, a1 = a0 - da, a1 + da
-                if a1 - a0 >= TWO_PI:
-                    a0, a1 = -math.pi, math.pi
-            else:
-                a0, a1 = -math.pi, math.pi
+            a0, a1 = widen_arc(a0, a1, math.asin(eps / rmin) if rmin > eps else None)
         apex = self.center - d * self.frame.R[:, 2]
         return Cone(apex, self.rotation, (h0 - eps + d, h1 + eps + d), (a0, a1), (p0n, p1n))
 
@@ -308,29 +247,11 @@ class Cone(Region):
         h0, h1 = self.height
         return self._width / 6.0 * (self._t2[1] - self._t2[0]) * (h1**3 - h0**3)
 
-    def to_dict(self) -> dict[str, Any]:
-        return {
-            "type": self.kind,
-            "center": floats(self.center),
-            "rotation": floats(self.rotation),
-            "height": list(self.height),
-            "angle": list(self.angle),
-            "polar": list(self.polar),
-        }
-
     @classmethod
-    def _from_dict(cls, d: dict[str, Any], path: str) -> Cone:
-        check_keys(d, ("center", "rotation", "height", "angle", "polar"), path)
-        c = as_vector(d["center"], f"{path}.center", 3)
-        r = as_vector(d["rotation"], f"{path}.rotation", 3)
-        height = as_range(d["height"], f"{path}.height", ("h0", "h1"))
-        if height[0] < 0:
-            raise ValidationError("h0 must be >= 0", where=f"{path}.height")
+    def _parse_ranges(cls, d: dict[str, Any], path: str) -> tuple[tuple[float, float], ...]:
+        height = as_nonneg_range(d["height"], f"{path}.height", ("h0", "h1"))
         angle = as_angle_range(d["angle"], f"{path}.angle")
         polar = as_range(d["polar"], f"{path}.polar", ("p0", "p1"))
         if polar[0] < 0 or polar[1] >= math.pi / 2:
             raise ValidationError("polar range must lie in [0, pi/2)", where=f"{path}.polar")
-        return cls(c, r, height, angle, polar)
-
-    def __repr__(self) -> str:
-        return f"Cone(height={self.height}, angle={self.angle}, polar={self.polar})"
+        return height, angle, polar

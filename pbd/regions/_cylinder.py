@@ -8,31 +8,29 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from pbd._errors import ValidationError
-from pbd.regions._base import Region
-from pbd.regions._box import hull_vertices
 from pbd.regions._common import (
-    FIT_RTOL,
     MAX_REACH,
     TWO_PI,
     Frame,
+    SectorRegion,
     annular_sector_nearest,
     as_angle_range,
+    as_nonneg_range,
     as_range,
-    as_vector,
     canonical_rotvec,
-    check_keys,
+    check_eps,
     check_n,
     covering_arc,
-    floats,
+    fit_sample,
+    fit_tol,
     in_arc,
     multistart_minimize,
+    pair,
     pca_frames,
     rotate_small,
+    widen_arc,
+    widen_fitted_arc,
 )
-from pbd.spatial import check_points
-
-_ANGLE_TOL = 1e-9
 
 
 def _sector_area(r0, r1, width, H):
@@ -68,7 +66,7 @@ def _tight(Y: NDArray[np.float64]) -> tuple[float, float, float, float, float, f
     return best
 
 
-class Cylinder(Region):
+class Cylinder(SectorRegion):
     """Cylinder sector with radius, angle and height ranges (Eq. 3.36–3.39).
 
     With local coordinates ``y = R^T (x - center)``, ``rho = hypot(y0, y1)`` and the azimuth
@@ -98,6 +96,7 @@ class Cylinder(Region):
     """
 
     kind: ClassVar[str] = "cylinder"
+    ranges: ClassVar[tuple[str, str, str]] = ("radius", "angle", "height")
 
     def __init__(
         self,
@@ -107,41 +106,14 @@ class Cylinder(Region):
         angle: ArrayLike = (-math.pi, math.pi),
         height: ArrayLike = (0.0, 0.0),
     ):
-        self.frame = Frame(center, rotation)
-        self.radius = tuple(float(v) for v in np.reshape(radius, 2))
-        self.angle = tuple(float(v) for v in np.reshape(angle, 2))
-        self.height = tuple(float(v) for v in np.reshape(height, 2))
-        r0, r1 = self.radius
-        if not 0 <= r0 <= r1:
+        self._set_frame(center, rotation)
+        self.radius = pair(radius)
+        self.height = pair(height)
+        if not 0 <= self.radius[0] <= self.radius[1]:
             raise ValueError(f"cylinder radius needs 0 <= r0 <= r1, got {self.radius}")
         if self.height[0] > self.height[1]:
             raise ValueError(f"cylinder height needs h0 <= h1, got {self.height}")
-        w = self.angle[1] - self.angle[0]
-        if not 0 <= w <= TWO_PI * (1 + 1e-12):
-            raise ValueError(f"cylinder angle needs 0 <= a1 - a0 <= 2 pi, got {self.angle}")
-        self._width = min(w, TWO_PI)
-        self._full = self._width >= TWO_PI
-        self._cR = self.frame.center @ self.frame.R
-
-    @property
-    def center(self) -> NDArray[np.float64]:
-        return self.frame.center
-
-    @property
-    def rotation(self) -> NDArray[np.float64]:
-        return self.frame.rotvec
-
-    @property
-    def dim(self) -> int:
-        return 3
-
-    def _local(self, X: ArrayLike) -> NDArray[np.float64]:
-        Y = check_points(X, 3) @ self.frame.R
-        Y -= self._cR
-        return Y
-
-    def contains(self, X: ArrayLike, **kw: Any) -> NDArray[np.bool_]:
-        return self._inside(self._local(X))
+        self._set_angle(angle)
 
     def _inside(self, Y: NDArray[np.float64]) -> NDArray[np.bool_]:
         r0, r1 = self.radius
@@ -175,10 +147,6 @@ class Cylinder(Region):
         d = np.sqrt((nu - Y[:, 0]) ** 2 + (nv - Y[:, 1]) ** 2 + dz * dz)
         return np.where(self._inside(Y), 0.0, d)
 
-    def project(self, X: ArrayLike) -> NDArray[np.float64]:
-        """Nearest point of the region ``(n, 3)`` (exact)."""
-        return self.frame.world(self._nearest_local(self._local(X)))
-
     def sample(self, n: int, rng: np.random.Generator, **kw: Any) -> NDArray[np.float64]:
         """Uniform in volume: ``rho = sqrt(U(r0^2, r1^2))``, ``phi``, ``z`` uniform."""
         n = check_n(n)
@@ -203,16 +171,7 @@ class Cylinder(Region):
         at most ``max_points`` points (hull vertices first); the final parameters are tight
         around all points, widened by a relative 1e-9.
         """
-        P = check_points(points, 3)
-        if P.shape[0] == 0:
-            raise ValueError("fit needs at least one point")
-        mu = P.mean(axis=0)
-        S = P - mu
-        if S.shape[0] > max_points:
-            rng = np.random.default_rng(random_state)
-            H = hull_vertices(P) - mu
-            S = np.vstack([H[:max_points], S[rng.choice(S.shape[0], max_points, replace=False)]])
-        scale = float(np.abs(S).max()) or 1.0
+        P, mu, S, scale = fit_sample(points, max_points, random_state, hull_first=True)
 
         def frame_of(x, R0):
             R = rotate_small(R0, x[:3])
@@ -241,11 +200,8 @@ class Cylinder(Region):
         rotvec = canonical_rotvec(R)
         frame = Frame(mu + c, rotvec)
         r0, r1, a0, w, h0, h1, _ = _tight(frame.local(P))
-        tol = FIT_RTOL * (1.0 + np.abs(P).max())
-        if w < TWO_PI:
-            a0, w = a0 - _ANGLE_TOL, w + 2 * _ANGLE_TOL
-            if w >= TWO_PI:
-                a0, w = -math.pi, TWO_PI
+        tol = fit_tol(P)
+        a0, w = widen_fitted_arc(a0, w)
         return cls(
             frame.center, rotvec, (max(r0 - tol, 0.0), r1 + tol), (a0, a0 + w), (h0 - tol, h1 + tol)
         )
@@ -259,19 +215,11 @@ class Cylinder(Region):
         ``r0 <= eps`` (then eps-balls around points near the axis reach every azimuth) or when
         the widened arc exceeds 2 pi.
         """
-        eps = float(eps)
-        if eps < 0:
-            raise ValueError(f"eps must be >= 0, got {eps}")
+        eps = check_eps(eps)
         r0, r1 = self.radius
         a0, a1 = self.angle
         if not self._full and eps > 0:
-            if r0 > eps:
-                d = math.asin(eps / r0)
-                a0, a1 = a0 - d, a1 + d
-                if a1 - a0 >= TWO_PI:
-                    a0, a1 = -math.pi, math.pi
-            else:
-                a0, a1 = -math.pi, math.pi
+            a0, a1 = widen_arc(a0, a1, math.asin(eps / r0) if r0 > eps else None)
         return Cylinder(
             self.center,
             self.rotation,
@@ -288,27 +236,10 @@ class Cylinder(Region):
         r0, r1 = self.radius
         return 0.5 * self._width * (r1 * r1 - r0 * r0) * (self.height[1] - self.height[0])
 
-    def to_dict(self) -> dict[str, Any]:
-        return {
-            "type": self.kind,
-            "center": floats(self.center),
-            "rotation": floats(self.rotation),
-            "radius": list(self.radius),
-            "angle": list(self.angle),
-            "height": list(self.height),
-        }
-
     @classmethod
-    def _from_dict(cls, d: dict[str, Any], path: str) -> Cylinder:
-        check_keys(d, ("center", "rotation", "radius", "angle", "height"), path)
-        c = as_vector(d["center"], f"{path}.center", 3)
-        r = as_vector(d["rotation"], f"{path}.rotation", 3)
-        radius = as_range(d["radius"], f"{path}.radius", ("r0", "r1"))
-        if radius[0] < 0:
-            raise ValidationError("r0 must be >= 0", where=f"{path}.radius")
-        angle = as_angle_range(d["angle"], f"{path}.angle")
-        height = as_range(d["height"], f"{path}.height", ("h0", "h1"))
-        return cls(c, r, radius, angle, height)
-
-    def __repr__(self) -> str:
-        return f"Cylinder(radius={self.radius}, angle={self.angle}, height={self.height})"
+    def _parse_ranges(cls, d: dict[str, Any], path: str) -> tuple[tuple[float, float], ...]:
+        return (
+            as_nonneg_range(d["radius"], f"{path}.radius", ("r0", "r1")),
+            as_angle_range(d["angle"], f"{path}.angle"),
+            as_range(d["height"], f"{path}.height", ("h0", "h1")),
+        )

@@ -12,14 +12,15 @@ from scipy.special import elliprg, gamma
 from pbd._errors import ValidationError
 from pbd.regions._base import Region
 from pbd.regions._common import (
-    FIT_RTOL,
     MC_SAMPLES,
     MC_SEED,
     as_matrix,
     as_scalar,
     as_vector,
+    check_eps,
     check_keys,
     check_n,
+    fit_tol,
     floats,
 )
 from pbd.spatial import check_points
@@ -410,14 +411,12 @@ class EllipsoidSequence(Region):
         covs = 0.5 * (covs + np.swapaxes(covs, 1, 2))
         seq = cls(times, centers, covs, n_std=n_std, margin=0.0)
         d = seq.distance(X, t=tt)
-        margin = float(d.max()) + FIT_RTOL * (1.0 + float(np.abs(X).max()))
+        margin = float(d.max()) + fit_tol(X)
         return cls(times, centers, covs, n_std=n_std, margin=margin)
 
     def enlarge(self, eps: float) -> EllipsoidSequence:
         """The same ellipsoids with ``margin + eps`` (exactly the union of eps-balls)."""
-        eps = float(eps)
-        if eps < 0:
-            raise ValueError(f"eps must be >= 0, got {eps}")
+        eps = check_eps(eps)
         return EllipsoidSequence(
             self.times, self.centers, self.covariances, self.n_std, self.margin + eps
         )

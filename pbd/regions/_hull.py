@@ -13,13 +13,14 @@ from scipy.spatial import Delaunay, QhullError
 from pbd._errors import ValidationError
 from pbd.regions._base import Region
 from pbd.regions._common import (
-    FIT_RTOL,
     MC_SAMPLES,
     MC_SEED,
     as_matrix,
     as_scalar,
+    check_eps,
     check_keys,
     check_n,
+    fit_tol,
     floats,
 )
 from pbd.spatial import check_points
@@ -315,14 +316,12 @@ class ConvexHull(Region):
         """
         P = check_points(points)
         if margin is None:
-            margin = FIT_RTOL * (1.0 + float(np.abs(P).max()))
+            margin = fit_tol(P)
         return cls(P, margin)
 
     def enlarge(self, eps: float) -> ConvexHull:
         """The same hull with ``margin + eps``: exactly the union of eps-balls (Minkowski sum)."""
-        eps = float(eps)
-        if eps < 0:
-            raise ValueError(f"eps must be >= 0, got {eps}")
+        eps = check_eps(eps)
         return ConvexHull(self.points, self.margin + eps)
 
     # ---------------------------------------------------------------------------- measures

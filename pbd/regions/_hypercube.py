@@ -9,11 +9,21 @@ from numpy.typing import ArrayLike, NDArray
 
 from pbd._errors import ValidationError
 from pbd.regions._base import Region
-from pbd.regions._common import FIT_RTOL, as_vector, check_keys, check_n, floats, within
+from pbd.regions._common import (
+    Bounded,
+    as_vector,
+    check_bounds,
+    check_eps,
+    check_keys,
+    check_n,
+    fit_tol,
+    floats,
+    within,
+)
 from pbd.spatial import check_points
 
 
-class Hypercube(Region):
+class Hypercube(Bounded, Region):
     """Axis-aligned box ``lower_i <= x_i - center_i <= upper_i`` in R^k (Eq. 3.23).
 
     Parameters
@@ -77,19 +87,13 @@ class Hypercube(Region):
             raise ValueError("fit needs at least one point")
         lo, hi = P.min(axis=0), P.max(axis=0)
         c = 0.5 * (lo + hi)
-        tol = FIT_RTOL * (1.0 + np.abs(P).max())
+        tol = fit_tol(P)
         return cls(c, lo - c - tol, hi - c + tol)
 
     def enlarge(self, eps: float) -> Hypercube:
         """Offsets widened by ``eps`` per side: the least hypercube holding all eps-balls."""
-        eps = float(eps)
-        if eps < 0:
-            raise ValueError(f"eps must be >= 0, got {eps}")
+        eps = check_eps(eps)
         return Hypercube(self.center, self.lower - eps, self.upper + eps)
-
-    def widths(self) -> NDArray[np.float64]:
-        """Edge lengths ``upper - lower`` ``(k,)``."""
-        return self.upper - self.lower
 
     def surface_area(self) -> float:
         w = self.widths()
@@ -98,9 +102,6 @@ class Hypercube(Region):
         for i in range(k):
             total += 2.0 * float(np.prod(np.delete(w, i)))
         return total
-
-    def volume(self) -> float:
-        return float(np.prod(self.widths()))
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -118,9 +119,7 @@ class Hypercube(Region):
             raise ValidationError("needs at least one dimension", where=f"{path}.center")
         lo = as_vector(d["lower"], f"{path}.lower", c.size)
         hi = as_vector(d["upper"], f"{path}.upper", c.size)
-        bad = np.flatnonzero(lo > hi)
-        if bad.size:
-            raise ValidationError(f"lower[{bad[0]}] must be <= upper[{bad[0]}]", where=path)
+        check_bounds(lo, hi, path)
         return cls(c, lo, hi)
 
     def __repr__(self) -> str:

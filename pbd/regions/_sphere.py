@@ -10,29 +10,30 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.spatial.transform import Rotation
 
 from pbd._errors import ValidationError
-from pbd.regions._base import Region
 from pbd.regions._common import (
-    FIT_RTOL,
+    ANGLE_TOL,
     MAX_REACH,
     TWO_PI,
-    Frame,
+    SectorRegion,
     annular_sector_nearest,
     as_angle_range,
+    as_nonneg_range,
     as_range,
-    as_vector,
     canonical_rotvec,
-    check_keys,
+    check_eps,
     check_n,
     covering_arc,
-    floats,
+    fit_origin_frame,
+    fit_sample,
+    fit_tol,
     frame_towards,
     in_arc,
-    multistart_minimize,
+    pair,
     pca_frames,
+    revolved_nearest,
+    widen_arc,
+    widen_fitted_arc,
 )
-from pbd.spatial import check_points, matrix_from_rotvec
-
-_ANGLE_TOL = 1e-9
 
 
 def _sphere_area(r0, r1, width, p0, p1):
@@ -43,19 +44,6 @@ def _sphere_area(r0, r1, width, p0, p1):
     cones = 0.5 * w * (np.sin(p0) + np.sin(p1)) * dr2
     sides = np.where(width >= TWO_PI, 0.0, (p1 - p0) * dr2)
     return shells + cones + sides
-
-
-def nearest_azimuth(phi: NDArray[np.float64], a0: float, width: float) -> NDArray[np.float64]:
-    """Azimuth of the region's nearest meridian half-plane: ``phi`` itself if on the arc, else
-    the circularly nearer arc end (distance decreases monotonically towards it)."""
-    if width >= TWO_PI:
-        return phi
-    off = np.mod(phi - a0, TWO_PI)
-    on = off <= width
-    to_start = TWO_PI - off
-    to_end = off - width
-    end = np.where(to_start <= to_end, a0, a0 + width)
-    return np.where(on, phi, end)
 
 
 def _polar_azimuth(Y: NDArray[np.float64]):
@@ -95,7 +83,7 @@ def _tight(Y: NDArray[np.float64]):
     )
 
 
-class Sphere(Region):
+class Sphere(SectorRegion):
     """Sphere sector with radius, azimuth and polar ranges (Eq. 3.28–3.31).
 
     With ``y = R^T (x - center)``, ``r = |y|``, azimuth ``phi = atan2(y1, y0)`` and polar
@@ -126,6 +114,7 @@ class Sphere(Region):
     """
 
     kind: ClassVar[str] = "sphere"
+    ranges: ClassVar[tuple[str, str, str]] = ("radius", "angle", "polar")
 
     def __init__(
         self,
@@ -135,40 +124,14 @@ class Sphere(Region):
         angle: ArrayLike = (-math.pi, math.pi),
         polar: ArrayLike = (0.0, math.pi),
     ):
-        self.frame = Frame(center, rotation)
-        self.radius = tuple(float(v) for v in np.reshape(radius, 2))
-        self.angle = tuple(float(v) for v in np.reshape(angle, 2))
-        self.polar = tuple(float(v) for v in np.reshape(polar, 2))
+        self._set_frame(center, rotation)
+        self.radius = pair(radius)
+        self.polar = pair(polar)
         if not 0 <= self.radius[0] <= self.radius[1]:
             raise ValueError(f"sphere radius needs 0 <= r0 <= r1, got {self.radius}")
         if not 0 <= self.polar[0] <= self.polar[1] <= math.pi:
             raise ValueError(f"sphere polar needs 0 <= p0 <= p1 <= pi, got {self.polar}")
-        w = self.angle[1] - self.angle[0]
-        if not 0 <= w <= TWO_PI * (1 + 1e-12):
-            raise ValueError(f"sphere angle needs 0 <= a1 - a0 <= 2 pi, got {self.angle}")
-        self._width = min(w, TWO_PI)
-        self._full = self._width >= TWO_PI
-        self._cR = self.frame.center @ self.frame.R
-
-    @property
-    def center(self) -> NDArray[np.float64]:
-        return self.frame.center
-
-    @property
-    def rotation(self) -> NDArray[np.float64]:
-        return self.frame.rotvec
-
-    @property
-    def dim(self) -> int:
-        return 3
-
-    def _local(self, X: ArrayLike) -> NDArray[np.float64]:
-        Y = check_points(X, 3) @ self.frame.R
-        Y -= self._cR
-        return Y
-
-    def contains(self, X: ArrayLike, **kw: Any) -> NDArray[np.bool_]:
-        return self._inside(self._local(X))
+        self._set_angle(angle)
 
     def _inside(self, Y: NDArray[np.float64]) -> NDArray[np.bool_]:
         r0, r1 = self.radius
@@ -184,28 +147,16 @@ class Sphere(Region):
             ok &= in_arc(phi, self.angle[0], self._width) | ((Y[:, 0] == 0) & (Y[:, 1] == 0))
         return ok
 
-    def _nearest_local(self, Y: NDArray[np.float64]) -> tuple[NDArray, NDArray]:
-        rho = np.hypot(Y[:, 0], Y[:, 1])
-        phi = np.arctan2(Y[:, 1], Y[:, 0])
-        astar = nearest_azimuth(phi, self.angle[0], self._width)
-        s = rho * np.cos(phi - astar)
+    def _nearest_local(self, Y: NDArray[np.float64]) -> NDArray[np.float64]:
+        r0, r1 = self.radius
         p0, p1 = self.polar
-        # meridian plane coordinates (z, s): angle from +z towards +s is the polar angle
-        nz, ns = annular_sector_nearest(Y[:, 2], s, self.radius[0], self.radius[1], p0, p1 - p0)
-        N = np.column_stack([ns * np.cos(astar), ns * np.sin(astar), nz])
-        return N, astar
 
-    def distance(self, X: ArrayLike, **kw: Any) -> NDArray[np.float64]:
-        Y = self._local(X)
-        N, _ = self._nearest_local(Y)
-        D = N - Y
-        # exact zeros inside (the meridian round trip leaves ~1e-17)
-        return np.where(self._inside(Y), 0.0, np.sqrt(np.einsum("ij,ij->i", D, D)))
+        def meridian(s, z):
+            # in the (z, s) plane the angle from +z towards +s is the polar angle
+            nz, ns = annular_sector_nearest(z, s, r0, r1, p0, p1 - p0)
+            return ns, nz
 
-    def project(self, X: ArrayLike) -> NDArray[np.float64]:
-        """Nearest point of the region ``(n, 3)`` (exact)."""
-        N, _ = self._nearest_local(self._local(X))
-        return self.frame.world(N)
+        return revolved_nearest(Y, self.angle[0], self._width, meridian)
 
     def sample(self, n: int, rng: np.random.Generator, **kw: Any) -> NDArray[np.float64]:
         """Uniform in volume: ``r = cbrt(U(r0^3, r1^3))``, ``cos theta`` and ``phi`` uniform."""
@@ -239,14 +190,7 @@ class Sphere(Region):
         within ``MAX_REACH`` (10) data extents of the centroid. The objective
         uses at most ``max_points`` points; the final parameters are tight around all points.
         """
-        P = check_points(points, 3)
-        if P.shape[0] == 0:
-            raise ValueError("fit needs at least one point")
-        mu = P.mean(axis=0)
-        S = P - mu
-        if S.shape[0] > max_points:
-            S = S[np.random.default_rng(random_state).choice(S.shape[0], max_points, replace=False)]
-        scale = float(np.abs(S).max()) or 1.0
+        P, mu, S, scale = fit_sample(points, max_points, random_state)
         starts = [np.concatenate([canonical_rotvec(R0), np.zeros(3)]) for R0 in pca_frames(S)]
         # Sector centres usually lie behind the point mass: try the algebraic least-squares
         # sphere centre and points backed off along each principal axis, each with the polar
@@ -269,27 +213,16 @@ class Sphere(Region):
             for c in [np.zeros(3), *centers[:1]]:
                 starts.append(np.concatenate([rv, c / scale]))
 
-        def objective(x):
-            reach = float(np.linalg.norm(x[3:]))
-            if reach > MAX_REACH:  # keep the centre near the data (see MAX_REACH)
-                return 1e12 * (1.0 + reach)
-            return _tight((S - x[3:] * scale) @ matrix_from_rotvec(x[:3]))[-1]
-
-        x = multistart_minimize(objective, starts, 0.1, keep=3)
-        rotvec = canonical_rotvec(matrix_from_rotvec(x[:3]))
-        frame = Frame(mu + x[3:] * scale, rotvec)
+        frame = fit_origin_frame(_tight, S, mu, scale, starts)
         r0, r1, a0, w, p0, p1, _ = _tight(frame.local(P))
-        tol = FIT_RTOL * (1.0 + np.abs(P).max())
-        if w < TWO_PI:
-            a0, w = a0 - _ANGLE_TOL, w + 2 * _ANGLE_TOL
-            if w >= TWO_PI:
-                a0, w = -math.pi, TWO_PI
+        tol = fit_tol(P)
+        a0, w = widen_fitted_arc(a0, w)
         return cls(
             frame.center,
-            rotvec,
+            frame.rotvec,
             (max(r0 - tol, 0.0), r1 + tol),
             (a0, a0 + w),
-            (max(p0 - _ANGLE_TOL, 0.0), min(p1 + _ANGLE_TOL, math.pi)),
+            (max(p0 - ANGLE_TOL, 0.0), min(p1 + ANGLE_TOL, math.pi)),
         )
 
     def enlarge(self, eps: float) -> Sphere:
@@ -302,9 +235,7 @@ class Sphere(Region):
         above ``sin(delta)``, i.e. the sector reaches a pole). If ``r0 <= eps`` the result is
         the full ball of radius ``r1 + eps``.
         """
-        eps = float(eps)
-        if eps < 0:
-            raise ValueError(f"eps must be >= 0, got {eps}")
+        eps = check_eps(eps)
         r0, r1 = self.radius
         p0, p1 = self.polar
         a0, a1 = self.angle
@@ -317,13 +248,8 @@ class Sphere(Region):
         delta = math.asin(eps / r0)
         if not self._full:
             smin = min(math.sin(p0), math.sin(p1))
-            if smin > math.sin(delta):
-                da = math.asin(math.sin(delta) / smin)
-                a0, a1 = a0 - da, a1 + da
-                if a1 - a0 >= TWO_PI:
-                    a0, a1 = -math.pi, math.pi
-            else:
-                a0, a1 = -math.pi, math.pi
+            da = math.asin(math.sin(delta) / smin) if smin > math.sin(delta) else None
+            a0, a1 = widen_arc(a0, a1, da)
         return Sphere(
             self.center,
             self.rotation,
@@ -340,29 +266,11 @@ class Sphere(Region):
         p0, p1 = self.polar
         return self._width * (math.cos(p0) - math.cos(p1)) * (r1**3 - r0**3) / 3.0
 
-    def to_dict(self) -> dict[str, Any]:
-        return {
-            "type": self.kind,
-            "center": floats(self.center),
-            "rotation": floats(self.rotation),
-            "radius": list(self.radius),
-            "angle": list(self.angle),
-            "polar": list(self.polar),
-        }
-
     @classmethod
-    def _from_dict(cls, d: dict[str, Any], path: str) -> Sphere:
-        check_keys(d, ("center", "rotation", "radius", "angle", "polar"), path)
-        c = as_vector(d["center"], f"{path}.center", 3)
-        r = as_vector(d["rotation"], f"{path}.rotation", 3)
-        radius = as_range(d["radius"], f"{path}.radius", ("r0", "r1"))
-        if radius[0] < 0:
-            raise ValidationError("r0 must be >= 0", where=f"{path}.radius")
+    def _parse_ranges(cls, d: dict[str, Any], path: str) -> tuple[tuple[float, float], ...]:
+        radius = as_nonneg_range(d["radius"], f"{path}.radius", ("r0", "r1"))
         angle = as_angle_range(d["angle"], f"{path}.angle")
         polar = as_range(d["polar"], f"{path}.polar", ("p0", "p1"))
         if polar[0] < 0 or polar[1] > math.pi:
             raise ValidationError("polar range must lie in [0, pi]", where=f"{path}.polar")
-        return cls(c, r, radius, angle, polar)
-
-    def __repr__(self) -> str:
-        return f"Sphere(radius={self.radius}, angle={self.angle}, polar={self.polar})"
+        return radius, angle, polar
