@@ -174,6 +174,9 @@ objects:
       - difference:
           - {frustum: {bottom_radius: 0.03, top_radius: 0.037, height: 0.1}, pose: [0, 0, 0.05, 0, 0, 0]}
           - {frustum: {bottom_radius: 0.027, top_radius: 0.0345, height: 0.1}, pose: [0, 0, 0.053, 0, 0, 0]}
+        collision:
+          - {cylinder: {radius: 0.03, height: 0.003}, pose: [0, 0, 0.0015, 0, 0, 0]}
+          - {ring: {outer_radius: [0.03021, 0.037], inner_radius: [0.027, 0.034275], height: 0.097}, pose: [0, 0, 0.0515, 0, 0, 0]}
     frames:
       opening: [0, 0, 0.1, 0, 0, 0]
       bottom: [0, 0, 0, 0, 0, 0]
@@ -191,6 +194,10 @@ objects:
               - {cylinder: {radius: 0.04, height: 0.075}, pose: [0, 0, 0.0375, 0, 0, 0]}
               - {torus: {major_radius: 0.02, minor_radius: 0.005}, pose: [0.055, 0, 0.04, 1.5708, 0, 0]}
           - {cylinder: {radius: 0.036, height: 0.075}, pose: [0, 0, 0.0435, 0, 0, 0]}
+        collision:
+          - {cylinder: {radius: 0.04, height: 0.006}, pose: [0, 0, 0.003, 0, 0, 0]}
+          - {ring: {outer_radius: 0.04, inner_radius: 0.036, height: 0.069}, pose: [0, 0, 0.0405, 0, 0, 0]}
+          - {ring: {outer_radius: 0.025, inner_radius: 0.015, height: 0.01, segments: 24, angles: [-2.4, 2.4]}, pose: [0.055, 0, 0.04, 1.5708, 0, 0]}
     frames:
       opening: [0, 0, 0.075, 0, 0, 0]
       bottom: [0, 0, 0, 0, 0, 0]
@@ -207,6 +214,10 @@ objects:
               - {cylinder: {radius: 0.042, height: 0.095}, pose: [0, 0, 0.0475, 0, 0, 0]}
               - {torus: {major_radius: 0.025, minor_radius: 0.006}, pose: [0.06, 0, 0.05, 1.5708, 0, 0]}
           - {cylinder: {radius: 0.038, height: 0.095}, pose: [0, 0, 0.0545, 0, 0, 0]}
+        collision:
+          - {cylinder: {radius: 0.042, height: 0.007}, pose: [0, 0, 0.0035, 0, 0, 0]}
+          - {ring: {outer_radius: 0.042, inner_radius: 0.038, height: 0.088}, pose: [0, 0, 0.051, 0, 0, 0]}
+          - {ring: {outer_radius: 0.031, inner_radius: 0.019, height: 0.012, segments: 24, angles: [-2.3, 2.3]}, pose: [0.06, 0, 0.05, 1.5708, 0, 0]}
     frames:
       opening: [0, 0, 0.095, 0, 0, 0]
       bottom: [0, 0, 0, 0, 0, 0]
@@ -221,6 +232,9 @@ objects:
       - difference:
           - {cylinder: {radius: 0.032, height: 0.12}, pose: [0, 0, 0.06, 0, 0, 0]}
           - {cylinder: {radius: 0.029, height: 0.12}, pose: [0, 0, 0.068, 0, 0, 0]}
+        collision:
+          - {cylinder: {radius: 0.032, height: 0.008}, pose: [0, 0, 0.004, 0, 0, 0]}
+          - {ring: {outer_radius: 0.032, inner_radius: 0.029, height: 0.112}, pose: [0, 0, 0.064, 0, 0, 0]}
     frames:
       opening: [0, 0, 0.12, 0, 0, 0]
       bottom: [0, 0, 0, 0, 0, 0]
@@ -236,6 +250,10 @@ objects:
               - {cylinder: {radius: 0.06, height: 0.14}, pose: [0, 0, 0.07, 0, 0, 0]}
               - {torus: {major_radius: 0.035, minor_radius: 0.007}, pose: [0.08, 0, 0.08, 1.5708, 0, 0]}
           - {cylinder: {radius: 0.057, height: 0.14}, pose: [0, 0, 0.074, 0, 0, 0]}
+        collision:
+          - {cylinder: {radius: 0.06, height: 0.004}, pose: [0, 0, 0.002, 0, 0, 0]}
+          - {ring: {outer_radius: 0.06, inner_radius: 0.057, height: 0.136}, pose: [0, 0, 0.072, 0, 0, 0]}
+          - {ring: {outer_radius: 0.042, inner_radius: 0.028, height: 0.014, segments: 24, angles: [-2.1, 2.1]}, pose: [0.08, 0, 0.08, 1.5708, 0, 0]}
     frames:
       opening: [0, 0, 0.14, 0, 0, 0]
       bottom: [0, 0, 0, 0, 0, 0]
@@ -250,6 +268,9 @@ objects:
       - difference:
           - {cylinder: {radius: 0.075, height: 0.012}, pose: [0, 0, 0.006, 0, 0, 0]}
           - {cylinder: {radius: 0.035, height: 0.006}, pose: [0, 0, 0.012, 0, 0, 0]}
+        collision:
+          - {cylinder: {radius: 0.075, height: 0.009}, pose: [0, 0, 0.0045, 0, 0, 0]}
+          - {ring: {outer_radius: 0.075, inner_radius: 0.035, height: 0.003}, pose: [0, 0, 0.0105, 0, 0, 0]}
     frames:
       center: {pose: [0, 0, 0.009, 0, 0, 0], extent: [0.07, 0.07], description: bottom of the recess}
       bottom: [0, 0, 0, 0, 0, 0]
@@ -262,6 +283,9 @@ objects:
       - difference:
           - {cylinder: {radius: 0.1, height: 0.015}, pose: [0, 0, 0.0075, 0, 0, 0]}
           - {cylinder: {radius: 0.075, height: 0.016}, pose: [0, 0, 0.015, 0, 0, 0]}
+        collision:
+          - {cylinder: {radius: 0.1, height: 0.007}, pose: [0, 0, 0.0035, 0, 0, 0]}
+          - {ring: {outer_radius: 0.1, inner_radius: 0.075, height: 0.008}, pose: [0, 0, 0.011, 0, 0, 0]}
     frames:
       center: {pose: [0, 0, 0.007, 0, 0, 0], extent: [0.15, 0.15]}
       bottom: [0, 0, 0, 0, 0, 0]
@@ -274,6 +298,9 @@ objects:
       - difference:
           - {cylinder: {radius: 0.13, height: 0.02}, pose: [0, 0, 0.01, 0, 0, 0]}
           - {cylinder: {radius: 0.1, height: 0.02}, pose: [0, 0, 0.02, 0, 0, 0]}
+        collision:
+          - {cylinder: {radius: 0.13, height: 0.01}, pose: [0, 0, 0.005, 0, 0, 0]}
+          - {ring: {outer_radius: 0.13, inner_radius: 0.1, height: 0.01}, pose: [0, 0, 0.015, 0, 0, 0]}
     frames:
       center: {pose: [0, 0, 0.01, 0, 0, 0], extent: [0.2, 0.2]}
       bottom: [0, 0, 0, 0, 0, 0]
@@ -304,6 +331,13 @@ objects:
               step: [0.108, 0.108]
               part: {box: {size: [0.1, 0.1, 0.26]}}
             pose: [0, 0, 0.141, 0, 0, 0]
+        # Bottom, outer walls and pocket dividers (walls 8 mm, pocket floor at 11 mm).
+        collision:
+          - {box: {size: [0.332, 0.224, 0.011]}, pose: [0, 0, 0.0055, 0, 0, 0]}
+          - grid: {rows: 3, cols: 1, step: [0, 0.108], part: {box: {size: [0.332, 0.008, 0.249]}}}
+            pose: [0, 0, 0.1355, 0, 0, 0]
+          - grid: {rows: 1, cols: 4, step: [0.108, 0], part: {box: {size: [0.008, 0.224, 0.249]}}}
+            pose: [0, 0, 0.1355, 0, 0, 0]
     frames:
       top: [0, 0, 0.26, 0, 0, 0]
       center: [0, 0, 0.13, 0, 0, 0]
@@ -320,6 +354,13 @@ objects:
       - difference:
           - {box: {size: [0.6, 0.6, 1.45]}, pose: [0, 0, 0.725, 0, 0, 0]}
           - {box: {size: [0.57, 0.54, 1.3]}, pose: [0.04, 0, 0.75, 0, 0, 0]}
+        # Back, side, bottom and top panels; the front is open.
+        collision:
+          - {box: {size: [0.055, 0.6, 1.45]}, pose: [-0.2725, 0, 0.725, 0, 0, 0]}
+          - grid: {rows: 2, cols: 1, step: [0, 0.57], part: {box: {size: [0.6, 0.03, 1.45]}}}
+            pose: [0, 0, 0.725, 0, 0, 0]
+          - {box: {size: [0.6, 0.6, 0.1]}, pose: [0, 0, 0.05, 0, 0, 0]}
+          - {box: {size: [0.6, 0.6, 0.05]}, pose: [0, 0, 1.425, 0, 0, 0]}
       - {box: {size: [0.42, 0.54, 0.01]}, pose: [-0.06, 0, 0.55, 0, 0, 0], color: [0.8, 0.9, 0.95, 1.0]}
       - {box: {size: [0.42, 0.54, 0.01]}, pose: [-0.06, 0, 1.0, 0, 0, 0], color: [0.8, 0.9, 0.95, 1.0]}
     links:
@@ -332,14 +373,22 @@ objects:
               - {box: {size: [0.09, 0.5, 0.08]}, pose: [0, 0, 0.04, 0, 0, 0]}
               - {box: {size: [0.08, 0.48, 0.08]}, pose: [0, 0, 0.048, 0, 0, 0]}
             pose: [0.253, 0, 0.35, 0, 0, 0]
+            collision: &door_bin
+              - {box: {size: [0.09, 0.5, 0.008]}, pose: [0, 0, 0.004, 0, 0, 0]}
+              - grid: {rows: 1, cols: 2, step: [0.085, 0], part: {box: {size: [0.005, 0.5, 0.072]}}}
+                pose: [0, 0, 0.044, 0, 0, 0]
+              - grid: {rows: 2, cols: 1, step: [0, 0.49], part: {box: {size: [0.09, 0.01, 0.072]}}}
+                pose: [0, 0, 0.044, 0, 0, 0]
           - difference:
               - {box: {size: [0.09, 0.5, 0.08]}, pose: [0, 0, 0.04, 0, 0, 0]}
               - {box: {size: [0.08, 0.48, 0.08]}, pose: [0, 0, 0.048, 0, 0, 0]}
             pose: [0.253, 0, 0.7, 0, 0, 0]
+            collision: *door_bin
           - difference:
               - {box: {size: [0.09, 0.5, 0.08]}, pose: [0, 0, 0.04, 0, 0, 0]}
               - {box: {size: [0.08, 0.48, 0.08]}, pose: [0, 0, 0.048, 0, 0, 0]}
             pose: [0.253, 0, 1.05, 0, 0, 0]
+            collision: *door_bin
     joints:
       door: {type: revolute, parent: base, child: door, axis: [0, 0, -1], origin: [0.3, -0.3, 0, 0, 0, 0], limits: [0.0, 2.0], friction: 0.5}
     frames:
@@ -394,6 +443,12 @@ objects:
       - difference:
           - {box: {size: [0.22, 0.3, 0.12]}, pose: [0, 0, 0.06, 0, 0, 0]}
           - {box: {size: [0.204, 0.284, 0.12]}, pose: [0, 0, 0.068, 0, 0, 0]}
+        collision:
+          - {box: {size: [0.22, 0.3, 0.008]}, pose: [0, 0, 0.004, 0, 0, 0]}
+          - grid: {rows: 1, cols: 2, step: [0.212, 0], part: {box: {size: [0.008, 0.3, 0.112]}}}
+            pose: [0, 0, 0.064, 0, 0, 0]
+          - grid: {rows: 2, cols: 1, step: [0, 0.292], part: {box: {size: [0.22, 0.008, 0.112]}}}
+            pose: [0, 0, 0.064, 0, 0, 0]
     frames:
       inside: {pose: [0, 0, 0.008, 0, 0, 0], extent: [0.204, 0.284]}
       top: [0, 0, 0.12, 0, 0, 0]

@@ -90,7 +90,7 @@ GRASP_PROTOTYPES: Mapping[str, NDArray[np.float64]] = MappingProxyType(
 )
 
 #: Classes that mean "no object held" (label hands that are free).
-NON_GRASP_CLASSES: tuple[str, ...] = ("open", "relaxed")
+NON_GRASP_CLASSES: tuple[str, ...] = ("open", "relaxed", "pointing")
 
 
 def synthesize_postures(

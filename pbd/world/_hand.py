@@ -263,6 +263,16 @@ POSTURES = MappingProxyType(
             [-0.15, 0.6, 0.65, 0.3],
             [-0.3, 0.6, 0.6, 0.3],
         ),
+        # Index extended (bent 0.6 rad at the MCP only, so its tip leads a hand that is pitched
+        # towards the surface), the other fingers flexed as in a fist, the thumb folded over
+        # them: pressing a key or a spoon with the index tip keeps the rest of the hand clear.
+        "pointing": _posture(
+            [0.6, 0.3, 0.8, 0.8],
+            [0.0, 0.6, 0.2, 0.1],
+            [0, 1.45, 1.7, 1.1],
+            [-0.05, 1.45, 1.7, 1.1],
+            [-0.1, 1.45, 1.7, 1.1],
+        ),
         "fist": _posture(
             [0.3, 0.0, 0.4, 0.4],
             [0.0, 1.5, 1.8, 1.2],

@@ -16,6 +16,13 @@ Conventions
 * Primitive parts become primitive :class:`~pbd.world.Shape` s; boolean results and primitives
   without a :class:`~pbd.world.Shape` kind (frustum, torus, scaled parts) become ``kind="mesh"``.
   Booleans run in manifold3d (``trimesh.boolean.*(engine="manifold")``).
+* Every link has two sets of geometry. ``visual_shapes`` are the parts as written (the boolean
+  meshes, for rendering, support hulls and volumes). ``shapes`` are convex collision pieces, what
+  :class:`~pbd.world.CollisionWorld` (which replaces a mesh by its convex hull), contacts, the
+  teacher and URDF ``<collision>`` use: a part with a ``collision:`` list is replaced by those
+  pieces (boxes, cylinders, frusta and ``ring`` wall segments, each convex), a ``union`` by the
+  pieces of its operands, any other part by itself. So the inside of a cup or a crate pocket is
+  free space, where the convex hull of the boolean mesh would fill it.
 
 Built models are cached per process, keyed on the database file, its modification time and the
 object name, so a scene that loads twenty chess pieces builds each piece model once.
@@ -71,11 +78,13 @@ class ObjectLink:
     mass : float
         kg.
     shapes : tuple of Shape
-        Geometry in the link frame.
+        Convex collision pieces in the link frame.
     colors : tuple of tuple of float
-        RGBA per shape (for rendering and URDF visuals).
+        RGBA per visual shape (for rendering and URDF visuals).
     T_object_link : ndarray, shape (4, 4)
         Link pose in the object frame at zero joint values.
+    visual_shapes : tuple of Shape
+        The geometry as written (boolean meshes kept whole) in the link frame.
     """
 
     name: str
@@ -83,10 +92,11 @@ class ObjectLink:
     shapes: tuple[Shape, ...]
     colors: tuple[tuple[float, float, float, float], ...]
     T_object_link: NDArray[np.float64]
+    visual_shapes: tuple[Shape, ...] = ()
 
     def mesh(self) -> trimesh.Trimesh:
-        """All shapes of the link as one mesh in the link frame."""
-        return trimesh.util.concatenate([s.to_trimesh() for s in self.shapes])
+        """The visual geometry of the link as one mesh in the link frame."""
+        return trimesh.util.concatenate([s.to_trimesh() for s in self.visual_shapes])
 
 
 @dataclass(frozen=True, eq=False)
@@ -149,7 +159,9 @@ class ObjectModel:
     mass : float
         Total mass, kg (sum over links).
     shapes : tuple of Shape
-        All geometry in the object frame at zero joint values.
+        All convex collision pieces in the object frame at zero joint values.
+    visual_shapes : tuple of Shape
+        All visual geometry (boolean meshes whole) in the object frame at zero joint values.
     links : tuple of ObjectLink
         ``links[0]`` is the base link.
     joints : tuple of ObjectJoint
@@ -177,6 +189,7 @@ class ObjectModel:
     frame_links: Mapping[str, str]
     surfaces: Mapping[str, tuple[float, float]]
     digest: str
+    visual_shapes: tuple[Shape, ...] = ()
     _link_index: Mapping[str, int] = field(repr=False, default_factory=dict)
 
     @property
@@ -198,8 +211,8 @@ class ObjectModel:
         raise PbdError(f"object {self.name!r} has no joint {name!r}")
 
     def mesh(self) -> trimesh.Trimesh:
-        """All geometry as one mesh in the object frame at zero joint values."""
-        return trimesh.util.concatenate([s.to_trimesh() for s in self.shapes])
+        """The visual geometry as one mesh in the object frame at zero joint values."""
+        return trimesh.util.concatenate([s.to_trimesh() for s in self.visual_shapes])
 
     def link_transforms(
         self, joint_values: Mapping[str, ArrayLike] | None = None, n: int | None = None
@@ -365,6 +378,72 @@ def _part_shapes(part: Mapping[str, Any], T_parent: NDArray[np.float64], where: 
     return [Shape("mesh", (), T_parent, mesh=mesh)]
 
 
+def _radii(v: float | list[float]) -> tuple[float, float]:
+    """``(bottom, top)`` radius from a scalar or a pair."""
+    return (float(v), float(v)) if np.isscalar(v) else (float(v[0]), float(v[1]))
+
+
+def _ring_pieces(p: Mapping[str, Any]) -> list[trimesh.Trimesh]:
+    """Convex wall segments of a (possibly tapered) tube around z, centred on its frame.
+
+    Segment ``k`` is the convex hull of the 8 corners of the annulus sector between two angles
+    at the bottom and the top, with straight chords for the arcs: the pieces tile the wall with
+    no gaps, lie inside its outer surface and leave the bore free except for the chord sag
+    ``r (1 - cos(pi / segments))`` (< 1 mm for a 6 cm cup at 32 segments).
+
+    Returns
+    -------
+    list of trimesh.Trimesh
+        ``segments`` convex meshes.
+    """
+    ro, ri = _radii(p["outer_radius"]), _radii(p["inner_radius"])
+    h, n = float(p["height"]), int(p.get("segments", 32))
+    a0, a1 = (float(a) for a in p.get("angles", [0.0, 2.0 * np.pi]))
+    th = np.linspace(a0, a1, n + 1)
+    ang = np.stack([th[:-1], th[1:]], axis=1)  # (n, 2)
+    # corners (n, 8, 3): {inner, outer} x {bottom, top} x {start, end}
+    r = np.array([[ri[0], ri[1]], [ro[0], ro[1]]])  # (radial, level)
+    z = np.array([-h / 2, h / 2])
+    R = np.broadcast_to(r[None, :, :, None], (n, 2, 2, 2))
+    A = np.broadcast_to(ang[:, None, None, :], (n, 2, 2, 2))
+    Z = np.broadcast_to(z[None, None, :, None], (n, 2, 2, 2))
+    pts = np.stack([R * np.cos(A), R * np.sin(A), Z], axis=-1).reshape(n, 8, 3)
+    return [trimesh.convex.convex_hull(q) for q in pts]
+
+
+def _collision_shapes(
+    part: Mapping[str, Any], T_parent: NDArray[np.float64], where: str
+) -> list[Shape]:
+    """Convex collision pieces of a part (see the module notes)."""
+    if "ring" in part:
+        T = T_parent @ _part_pose(part)
+        return [Shape("mesh", (), T, mesh=m) for m in _ring_pieces(part["ring"])]
+    if "grid" in part and "collision" not in part:
+        out: list[Shape] = []
+        for i, (Tc, child) in enumerate(_expand_grid(part)):
+            out += _collision_shapes(child, T_parent @ Tc, f"{where}.grid[{i}]")
+        return out
+    if "collision" in part:
+        if "scale" in part:
+            raise ValidationError("a scaled part cannot have a collision list", where=where)
+        T = T_parent @ transform_from_pose(part.get("pose", [0.0] * 6))
+        out = []
+        for i, c in enumerate(part["collision"]):
+            w = f"{where}.collision[{i}]"
+            pieces = _collision_shapes(c, T, w)
+            if any(s.kind == "mesh" and not s.mesh.is_convex for s in pieces):
+                raise ValidationError("collision pieces must be convex", where=w)
+            out += pieces
+        return out
+    if "union" in part and "scale" not in part:
+        T = T_parent @ _part_pose(part)
+        out = []
+        for i, c in enumerate(part["union"]):
+            out += _collision_shapes(c, T, f"{where}.union[{i}]")
+        return out
+    return _part_shapes(part, T_parent, where)
+
+
 # --- loading -----------------------------------------------------------------------------------
 
 
@@ -509,17 +588,24 @@ def _build(name: str, spec: Mapping[str, Any], file: str) -> ObjectModel:
 
     color0 = tuple(spec.get("color") or _RGBA_DEFAULT)
     links_geom: dict[str, tuple[list[Shape], list[tuple[float, ...]]]] = {}
+    links_coll: dict[str, list[Shape]] = {}
     for lname, ls in link_specs.items():
         T_link_obj = invert_transform(T_obj_link[lname])
         shapes: list[Shape] = []
+        coll: list[Shape] = []
         colors: list[tuple[float, ...]] = []
         lcolor = tuple(ls.get("color") or color0)
         where = f"{where0}.geometry" if lname == "base" else f"{where0}.links.{lname}.geometry"
         for i, part in enumerate(ls["geometry"]):
-            new = _part_shapes(part, T_link_obj, f"{where}[{i}]")
+            try:
+                new = _part_shapes(part, T_link_obj, f"{where}[{i}]")
+                coll += _collision_shapes(part, T_link_obj, f"{where}[{i}]")
+            except ValidationError as exc:
+                raise ValidationError(exc.message, file=file, where=exc.where) from exc
             shapes += new
             colors += [tuple(part.get("color") or lcolor)] * len(new)
         links_geom[lname] = (shapes, colors)
+        links_coll[lname] = coll
 
     # Mass: links with an explicit mass keep it; the rest share the remainder by volume.
     total = float(spec["mass"])
@@ -543,9 +629,10 @@ def _build(name: str, spec: Mapping[str, Any], file: str) -> ObjectModel:
         ObjectLink(
             name=k,
             mass=masses[k],
-            shapes=tuple(links_geom[k][0]),
+            shapes=tuple(links_coll[k]),
             colors=tuple(links_geom[k][1]),  # type: ignore[arg-type]
             T_object_link=_frozen(T_obj_link[k]),
+            visual_shapes=tuple(links_geom[k][0]),
         )
         for k in ["base", *[j["child"] for _, j in ordered]]
     )
@@ -587,23 +674,26 @@ def _build(name: str, spec: Mapping[str, Any], file: str) -> ObjectModel:
         if ext is not None:
             surfaces[fid] = ext  # type: ignore[assignment]
 
-    all_shapes = tuple(
-        Shape(s.kind, s.size, link.T_object_link @ s.T_body_shape, mesh=s.mesh)
-        for link in links
-        for s in link.shapes
-    )
+    def in_object(attr: str) -> tuple[Shape, ...]:
+        return tuple(
+            Shape(s.kind, s.size, link.T_object_link @ s.T_body_shape, mesh=s.mesh)
+            for link in links
+            for s in getattr(link, attr)
+        )
+
     return ObjectModel(
         name=name,
         description=str(spec.get("description", "")),
         category=str(spec.get("category", "")),
         mass=total,
-        shapes=all_shapes,
+        shapes=in_object("shapes"),
         links=links,
         joints=joints,
         frames=MappingProxyType(frames),
         frame_links=MappingProxyType(frame_links),
         surfaces=MappingProxyType(surfaces),
         digest=_canonical_digest(spec),
+        visual_shapes=in_object("visual_shapes"),
         _link_index=MappingProxyType({lk.name: i for i, lk in enumerate(links)}),
     )
 

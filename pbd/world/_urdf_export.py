@@ -3,9 +3,12 @@
 Each object becomes ``<directory>/<name>-<digest>/<name>.urdf`` with its meshes under
 ``meshes/``. Primitives stay URDF primitives (box, sphere, cylinder; capsules and everything else
 are written as OBJ meshes), links carry inertials from trimesh mass properties scaled to the link
-mass, and articulated objects keep their joints with limits and friction. Mesh collisions carry
-pybullet's ``concave="yes"`` so a static hollow object (cup, crate) is not replaced by its convex
-hull.
+mass, and articulated objects keep their joints with limits and friction. ``<visual>`` elements
+are the link's visual shapes (boolean meshes whole, with colours); ``<collision>`` elements are its
+convex collision pieces, so pybullet treats the inside of a hollow object (cup, crate) as free
+space whether the body is static or dynamic (pybullet honours ``concave="yes"`` only for static
+bodies and otherwise collides with a mesh's convex hull). A mesh piece that is not convex still
+carries ``concave="yes"``.
 
 The output is deterministic (fixed float formatting, sorted content) and keyed by the sha256 of
 the object's database entry, so an existing export is reused as is. Every file is written to a
@@ -76,8 +79,23 @@ def _local_mesh(shape: Shape) -> trimesh.Trimesh:
     return Shape(shape.kind, shape.size).to_trimesh()
 
 
+def _mesh_file(shape: Shape, out: Path, name: str) -> str | None:
+    """Write ``shape`` as ``out/name`` (OBJ) unless it is a URDF primitive; the relative path."""
+    if shape.kind in ("box", "sphere", "cylinder"):
+        return None
+    text = trimesh.exchange.obj.export_obj(
+        _local_mesh(shape),
+        include_normals=False,
+        include_color=False,
+        include_texture=False,
+        header=None,
+    )
+    _write_atomic(out / name, text.encode())
+    return name
+
+
 def _inertial(link: ObjectLink) -> str:
-    m = trimesh.util.concatenate([s.to_trimesh() for s in link.shapes])
+    m = trimesh.util.concatenate([s.to_trimesh() for s in link.visual_shapes])
     vol = abs(float(m.volume))
     if vol <= 0 or not np.isfinite(vol):
         com, inertia = m.bounds.mean(axis=0), np.eye(3) * 1e-6
@@ -120,27 +138,23 @@ def export_urdf(model: ObjectModel, directory: str | os.PathLike[str]) -> Path:
     for link in model.links:
         parts.append(f"  <link name={quoteattr(link.name)}>\n")
         parts.append(_inertial(link))
-        for i, (shape, rgba) in enumerate(zip(link.shapes, link.colors, strict=True)):
-            mesh_file = None
-            if shape.kind not in ("box", "sphere", "cylinder"):
-                mesh_file = f"meshes/{link.name}_{i}.obj"
-                text = trimesh.exchange.obj.export_obj(
-                    _local_mesh(shape),
-                    include_normals=False,
-                    include_color=False,
-                    include_texture=False,
-                    header=None,
-                )
-                _write_atomic(out / mesh_file, text.encode())
-            geom = _geometry(shape, mesh_file)
-            org = _origin(shape.T_body_shape)
-            concave = ' concave="yes"' if mesh_file else ""
+        for i, (shape, rgba) in enumerate(zip(link.visual_shapes, link.colors, strict=True)):
+            geom = _geometry(shape, _mesh_file(shape, out, f"meshes/{link.name}_{i}.obj"))
             parts.append(
-                f"    <visual>\n      {org}\n      <geometry>{geom}</geometry>\n"
+                f"    <visual>\n      {_origin(shape.T_body_shape)}\n"
+                f"      <geometry>{geom}</geometry>\n"
                 f'      <material name="{link.name}_{i}"><color rgba="{_vec(rgba)}"/></material>\n'
                 f"    </visual>\n"
-                f"    <collision{concave}>\n      {org}\n      <geometry>{geom}</geometry>\n"
-                f"    </collision>\n"
+            )
+        for i, shape in enumerate(link.shapes):
+            mesh_file = _mesh_file(shape, out, f"meshes/{link.name}_collision_{i}.obj")
+            geom = _geometry(shape, mesh_file)
+            concave = ""
+            if mesh_file is not None and shape.mesh is not None and not shape.mesh.is_convex:
+                concave = ' concave="yes"'
+            parts.append(
+                f"    <collision{concave}>\n      {_origin(shape.T_body_shape)}\n"
+                f"      <geometry>{geom}</geometry>\n    </collision>\n"
             )
         parts.append("  </link>\n")
     for j in model.joints:

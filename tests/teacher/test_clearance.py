@@ -16,7 +16,6 @@ from pbd.world import CollisionWorld, HumanHand, find_contacts
 KNOWN = {
     "bottle_in_crate": "crate is one concave mesh; its convex hull fills the crate",
     "cylinder_in_crate": "crate is one concave mesh; its convex hull fills the crate",
-    "chips_can_to_rack": "storage box is one concave mesh; hand passes through rack shelves",
     "bottle_in_fridge": "released fingers open into the fridge door",
     "lift_spoon": "pressing with the relaxed posture curls the other fingers into the table",
 }

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 import trimesh
 
+from pbd.spatial import matrix_from_rotvec
 from pbd.world import FINGERS, HAND_LENGTH, POSTURES, SEGMENT_COEFFICIENTS, HumanHand, Shape
 
 M = np.diag([1.0, -1.0, 1.0, 1.0])
@@ -104,6 +105,7 @@ def test_postures_are_within_limits_and_free_of_self_collision(right):
         "lateral",
         "hook",
         "spherical",
+        "pointing",
     } <= set(POSTURES)
     for name, q in POSTURES.items():
         assert q.shape == (20,), name
@@ -121,6 +123,30 @@ def test_postures_are_within_limits_and_free_of_self_collision(right):
     tips = right.fingertip_poses(POSTURES["precision_pinch"])
     gap = np.linalg.norm(tips["right/thumb.tip"][0, :3, 3] - tips["right/index.tip"][0, :3, 3])
     assert gap < 0.045
+
+
+def test_pointing_leads_with_the_index_tip(right):
+    # Pressing with the index tip: pitched so that tip points down (as when pressing a key),
+    # every other link of the hand stays at least 1.5 cm above the tip.
+    q = POSTURES["pointing"]
+    tips = right.fingertip_poses(q)
+    index = tips["right/index.tip"][0, :3, 3]
+    others = [tips[f"right/{f}.tip"][0, :3, 3] for f in ("thumb", "middle", "ring", "little")]
+    # Index reaches furthest along the fingers; the curled fingers end near the palm.
+    assert index[0] > 0.13
+    assert all(p[0] < index[0] - 0.05 for p in others)
+    pitch = matrix_from_rotvec([0.0, 0.6, 0.0])
+    T = np.eye(4)
+    T[:3, :3] = pitch
+    poses = right.link_poses(q, T)
+    tip_z = (T[:3, :3] @ index)[2]
+    for link, shapes in right.link_shapes.items():
+        if not shapes or link.startswith("right_index"):
+            continue
+        low = min(
+            s.to_trimesh().apply_transform(poses[link][0]).vertices[:, 2].min() for s in shapes
+        )
+        assert low > tip_z + 0.015, link
 
 
 def test_geometry_is_capsules_per_phalanx_and_a_palm_box(right):

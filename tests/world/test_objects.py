@@ -8,12 +8,20 @@ from pathlib import Path
 import numpy as np
 import pybullet
 import pytest
+import trimesh
 import yaml
 from jsonschema import Draft202012Validator
 
 from pbd import PbdError, SchemaError, ValidationError
 from pbd.spatial import matrix_from_rotvec, transform_from_pose, transform_points
-from pbd.world import DEFAULT_OBJECTS_PATH, export_urdf, load_object, load_objects
+from pbd.world import (
+    DEFAULT_OBJECTS_PATH,
+    CollisionWorld,
+    Shape,
+    export_urdf,
+    load_object,
+    load_objects,
+)
 
 SCHEMA = Path(__file__).resolve().parents[2] / "schemas" / "objects.schema.json"
 BOTTLES = ("coke_plastic_small", "sprudelflasche", "coke_plastic_large")
@@ -295,6 +303,147 @@ def test_grid_and_scale_parts(tmp_path):
     assert np.allclose(m.frames["tray/s_c2"][:3, 3], [0.1, 0.1, 0.0])
 
 
+# --- collision pieces -----------------------------------------------------------------------
+
+HOLLOW = (*CUPS, "crate", "storage_box", "saucer", "plate_small", "plate_large", "fridge")
+
+
+def _piece_distance(shapes, pts):
+    """Distance (m) of each point ``(n, 3)`` to the union of convex pieces (0 inside)."""
+    best = np.full(len(pts), np.inf)
+    for s in shapes:
+        hull = s.to_trimesh().convex_hull
+        n, o = hull.face_normals, hull.triangles[:, 0]
+        # For a convex body the largest face-plane offset is <= the true distance outside.
+        sd = (pts @ n.T - np.einsum("ij,ij->i", n, o)).max(axis=1)
+        d = np.where(sd <= 1e-9, 0.0, np.inf)
+        todo = (sd > 1e-9) & (sd < best)
+        if todo.any():
+            d[todo] = trimesh.proximity.closest_point(hull, pts[todo])[1]
+        best = np.minimum(best, d)
+    return best
+
+
+@pytest.mark.parametrize(
+    "name", sorted(yaml.safe_load(DEFAULT_OBJECTS_PATH.read_text())["objects"])
+)
+def test_collision_pieces_are_convex_and_cover_the_visual_mesh(db, name):
+    m = db[name]
+    assert m.shapes and m.visual_shapes
+    for s in m.shapes:
+        assert s.kind != "mesh" or s.mesh.is_convex, f"{name}: non-convex collision piece"
+    # Every surface point of the boolean mesh lies within 2 mm of some piece.
+    pts, _ = trimesh.sample.sample_surface(m.mesh(), 300, seed=0)
+    d = _piece_distance(m.shapes, np.asarray(pts))
+    assert d.max() < 0.002, f"{name}: {d.max() * 1e3:.2f} mm uncovered"
+    # Pieces do not bulge out of the visual object: they stay within its bounds (+1 mm).
+    lo, hi = m.mesh().bounds
+    for s in m.shapes:
+        plo, phi = s.to_trimesh().bounds
+        assert np.all(plo >= lo - 1e-3) and np.all(phi <= hi + 1e-3), name
+    # Link shapes and object shapes agree; visuals keep the boolean meshes whole.
+    assert sum(len(lk.shapes) for lk in m.links) == len(m.shapes)
+    assert all(len(lk.colors) == len(lk.visual_shapes) for lk in m.links)
+
+
+def _probe(world, T_obj, p_obj, radius=0.005):
+    """Signed distance (m) of a small sphere at ``p_obj`` (object frame) to the object."""
+    T = np.eye(4)
+    T[:3, 3] = transform_points(T_obj, np.asarray([p_obj]))[0]
+    world.add_body("probe", [Shape("sphere", (radius,))], T)
+    try:
+        return world.distance("probe", "obj").distance
+    finally:
+        world.remove_body("probe")
+
+
+# (object, a point in its cavity, a point inside its wall), object frame, metres.
+CAVITIES = [
+    ("crate", [0.108, 0.054, 0.13], [0.054, 0.054, 0.13]),
+    ("crate", [0.0, -0.054, 0.05], [0.0, 0.0, 0.2]),
+    ("storage_box", [0.0, 0.0, 0.06], [0.106, 0.0, 0.06]),
+    ("cup", [0.0, 0.0, 0.04], [0.038, 0.0, 0.04]),
+    ("mug", [0.0, 0.0, 0.05], [0.0, -0.04, 0.05]),
+    ("glass", [0.0, 0.0, 0.06], [0.0, 0.0305, 0.06]),
+    ("becher", [0.0, 0.0, 0.05], [0.0, 0.0, 0.0015]),
+    ("measuring_cup", [0.02, 0.0, 0.1], [-0.0585, 0.0, 0.1]),
+    ("plate_large", [0.05, 0.0, 0.017], [0.115, 0.0, 0.015]),
+    ("fridge", [0.0, 0.0, 0.8], [-0.28, 0.0, 0.8]),
+]
+
+
+@pytest.mark.parametrize(("name", "cavity", "wall"), CAVITIES)
+def test_insides_of_hollow_objects_are_free_space(db, name, cavity, wall):
+    m = db[name]
+    T_obj = transform_from_pose([0.3, -0.2, 0.72, 0.0, 0.0, 0.4])
+    world = CollisionWorld()
+    world.add_body("obj", m.link("base").shapes, T_obj)
+    # The convex hull of the boolean mesh (the old collision geometry) fills the cavity...
+    assert m.link("base").mesh().convex_hull.contains([cavity])[0]
+    # ...the pieces do not: a 5 mm sphere there is clear of the object, one in the wall is not.
+    assert _probe(world, T_obj, cavity) > 0.002
+    assert _probe(world, T_obj, wall) < 0.0
+
+
+def test_every_hollow_object_has_a_decomposition(db):
+    # A hollow object's pieces are many; their volume is the boolean mesh's (overlaps at wall
+    # joints add a little), not the hull's they replace.
+    for name in HOLLOW:
+        base = db[name].link("base")
+        vol = sum(abs(s.to_trimesh().volume) for s in base.shapes)
+        mesh = base.mesh()
+        assert vol == pytest.approx(mesh.volume, rel=0.15), name
+        assert mesh.volume < 0.97 * mesh.convex_hull.volume, name
+        assert len(base.shapes) >= 5, name
+
+
+def test_ring_segments_and_collision_lists(tmp_path):
+    wall = {"ring": {"outer_radius": 0.05, "inner_radius": 0.045, "height": 0.1, "segments": 16}}
+    objects = {
+        "tube": {
+            "mass": 0.1,
+            "geometry": [
+                {
+                    "difference": [
+                        {"cylinder": {"radius": 0.05, "height": 0.1}},
+                        {"cylinder": {"radius": 0.045, "height": 0.12}},
+                    ],
+                    "pose": [0, 0, 0.05, 0, 0, 0],
+                    "collision": [wall],
+                }
+            ],
+        }
+    }
+    m = load_objects(_write_db(tmp_path, objects))["tube"]
+    assert len(m.shapes) == 16 and all(s.kind == "mesh" and s.mesh.is_convex for s in m.shapes)
+    assert len(m.visual_shapes) == 1
+    # The pieces tile the wall: their volume is the 16-gon annulus, inside the true annulus.
+    vol = sum(s.mesh.volume for s in m.shapes)
+    gon = 0.5 * 16 * np.sin(2 * np.pi / 16) * (0.05**2 - 0.045**2) * 0.1
+    assert vol == pytest.approx(gon, rel=1e-6)
+    # The part pose carries over to the pieces.
+    assert m.mesh().bounds[0, 2] == pytest.approx(0.0, abs=1e-9)
+    assert min(s.to_trimesh().bounds[0, 2] for s in m.shapes) == pytest.approx(0.0, abs=1e-9)
+    # A ring is a collision piece only; a scaled part cannot carry a collision list.
+    objects["tube"]["geometry"] = [wall]
+    with pytest.raises(SchemaError):
+        load_objects(_write_db(tmp_path, objects))
+    objects["tube"]["geometry"] = [
+        {"box": {"size": [0.1, 0.1, 0.1]}, "scale": [1, 1, 2], "collision": [wall]}
+    ]
+    with pytest.raises(ValidationError) as e:
+        load_objects(_write_db(tmp_path, objects))["tube"]
+    assert e.value.where == "objects.tube.geometry[0]" and "scaled" in e.value.message
+
+
+def test_unions_collide_as_their_operands(db):
+    # A bottle is the union of body, shoulder and neck: three convex pieces, not one hull.
+    m = db["coke_plastic_small"]
+    kinds = [s.kind for s in m.link("base").shapes]
+    assert kinds == ["cylinder", "mesh", "cylinder"]
+    assert len(m.link("base").visual_shapes) == 1
+
+
 # --- URDF export ----------------------------------------------------------------------------
 
 
@@ -333,6 +482,22 @@ def test_urdf_loads_and_matches_geometry(db, tmp_path, bullet, name):
     assert np.allclose(a, lo, atol=0.006) and np.allclose(b, hi, atol=0.006)
     inertia = pybullet.getDynamicsInfo(uid, -1, physicsClientId=bullet)[2]
     assert all(v > 0 for v in inertia)
+    # One collision element per convex piece, one visual element per visual shape.
+    text = export_urdf(m, tmp_path).read_text()
+    assert text.count("<collision") == len(m.shapes)
+    assert text.count("<visual>") == len(m.visual_shapes)
+    assert 'concave="yes"' not in text
+
+
+def test_dynamic_crate_in_pybullet_has_open_pockets(db, tmp_path, bullet):
+    # pybullet collides a dynamic (non-fixed) mesh as its hull; the pieces keep the pockets open.
+    uid = pybullet.loadURDF(str(export_urdf(db["crate"], tmp_path)), physicsClientId=bullet)
+    assert pybullet.getDynamicsInfo(uid, -1, physicsClientId=bullet)[0] == pytest.approx(1.6)
+    ball = pybullet.createCollisionShape(pybullet.GEOM_SPHERE, radius=0.02, physicsClientId=bullet)
+    pocket = db["crate"].frames["crate/pocket_1"][:3, 3] + [0.0, 0.0, 0.1]
+    probe = pybullet.createMultiBody(0.1, ball, basePosition=pocket, physicsClientId=bullet)
+    near = pybullet.getClosestPoints(uid, probe, 0.1, physicsClientId=bullet)
+    assert min(c[8] for c in near) > 0.02
 
 
 def test_urdf_export_is_deterministic_and_reused(db, tmp_path):

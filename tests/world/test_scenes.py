@@ -13,7 +13,15 @@ from jsonschema import Draft202012Validator
 
 from pbd import PbdError, SchemaError, ValidationError
 from pbd.spatial import invert_transform, matrix_from_rotvec, rotvec_from_matrix
-from pbd.world import SCENES_DIR, FrameTree, load_objects, load_scene, scene_path
+from pbd.world import (
+    SCENES_DIR,
+    CollisionWorld,
+    FrameTree,
+    find_contacts,
+    load_objects,
+    load_scene,
+    scene_path,
+)
 
 SCHEMA = Path(__file__).resolve().parents[2] / "schemas" / "scene.schema.json"
 GRASP_OBJECTS = (
@@ -85,6 +93,31 @@ def test_scene_loads_without_initial_collisions(name):
     for inst, model in scene.models.items():
         low = (poses[inst] @ np.c_[model.mesh().vertices, np.ones(len(model.mesh().vertices))].T)[2]
         assert low.min() > -1e-6, inst
+
+
+@pytest.mark.parametrize("name", ALL_SCENES)
+def test_scene_collision_pieces_start_apart(name):
+    # The convex collision pieces (what CollisionWorld, contacts and the teacher use) of
+    # different instances do not overlap in the initial scene either.
+    scene = load_scene(scene_path(name))
+    poses = scene.object_poses()
+    world = CollisionWorld()
+    for inst, m in scene.models.items():
+        q = {
+            j.name: scene.joint_values[f"{inst}/{j.name}"]
+            for j in m.joints
+            if f"{inst}/{j.name}" in scene.joint_values
+        }
+        for link, T in m.link_transforms(q, 1).items():
+            world.add_body(f"{inst}/{link}", m.link(link).shapes, poses[inst] @ T[0], group=inst)
+    pairs = [
+        (a, b)
+        for i, a in enumerate(world.bodies)
+        for b in world.bodies[i + 1 :]
+        if world.group(a) != world.group(b)
+    ]
+    deep = [(c.o1, c.o2, c.dx) for c in find_contacts(world, pairs, 1e-6) if c.dx < -1e-4]
+    assert deep == []
 
 
 @pytest.mark.parametrize("obj", GRASP_OBJECTS)

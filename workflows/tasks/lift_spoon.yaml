@@ -9,7 +9,7 @@ hands: [left, right]
 demonstrations:
   initial: {synthesize: {script: script, n: 7, seed: 41, mistakes: 0.1}}
 script:
-  - {kind: reach, name: above_tip, hand: right, duration: [0.9, 1.3], posture: relaxed, pause: [0.15, 0.4],
+  - {kind: reach, name: above_tip, hand: right, duration: [0.9, 1.3], posture: pointing, pause: [0.15, 0.4],
      target: {frame: spoon/tip, orient: world, offset: [0, 0, 0.03, 0, 0.6, 0], tip: index, jitter: 0.001}}
   - {kind: press, name: pressed, hand: right, object: spoon, fingers: [index], force: [1.0, 2.5], duration: [0.6, 0.9], pause: [0.2, 0.4],
      tilt: true, frame: spoon/bowl, axis: [0, 1, 0], angle: [-0.35, -0.25],
