@@ -11,6 +11,7 @@ include: "workflows/ingest.smk"
 include: "workflows/segment.smk"
 include: "workflows/contact_frames.smk"
 include: "workflows/deduce.smk"
+include: "workflows/plan.smk"
 include: "workflows/report.smk"
 
 

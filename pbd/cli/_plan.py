@@ -1,4 +1,12 @@
-"""``pbd render-plan``: pictures of a plan file (DESIGN §4.5) rendered with pybullet.
+"""``pbd plan`` (plan a model for a robot in a sampled scene) and ``pbd render-plan`` (pictures
+of a plan file, DESIGN §4.5, rendered with pybullet).
+
+``pbd plan MODEL --scene SCENE [--robot R] [--seed S] [--time-limit T] --out plan.mcap
+[--summary summary.yaml] [--nominal-scene] [--no-replay]`` runs
+:func:`pbd.planning.plan_to_file` (as :mod:`stages.plan` does): samples the
+scene, plans, writes the plan MCAP and ``summary.yaml`` next to it, replays the plan in physics.
+Exit code 0 on success; 1 with a one-line reason on failure (time-out, empty goal set,
+inconsistent constraints, unreadable input).
 
 ``pbd render-plan PLAN.mcap --out DIR [--keyframes K | --every N] [--regions] [--width W]
 [--height H] [--cache DIR]`` reads the plan, rebuilds its scene (attachment ``scene.yaml``) and
@@ -21,11 +29,23 @@ import numpy as np
 
 from pbd._errors import PbdError
 
-__all__ = ["cmd_render_plan", "keyframe_indices", "register"]
+__all__ = ["cmd_plan", "cmd_render_plan", "keyframe_indices", "register"]
+
+
+def cmd_plan(args: argparse.Namespace) -> int:
+    """``pbd plan`` (see the module docstring); returns the exit code."""
+    from pbd.planning import run_plan_args
+
+    return run_plan_args(args)
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    """Add the ``render-plan`` subcommand."""
+    """Add the ``plan`` and ``render-plan`` subcommands."""
+    from pbd.planning import add_plan_arguments
+
+    pp = subparsers.add_parser("plan", help="plan a strategy graph for a robot in a scene")
+    add_plan_arguments(pp)
+    pp.set_defaults(func=cmd_plan)
     p = subparsers.add_parser("render-plan", help="render key frames of a plan file to PNGs")
     p.add_argument("plan", metavar="PLAN", help="plan MCAP file")
     p.add_argument("--out", required=True, help="directory for frame_NNN.png")

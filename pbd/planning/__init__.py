@@ -15,7 +15,13 @@
   :func:`solve_ompl` (OMPL ``RRTConnect`` on ``ProjectedStateSpace``), both returning a
   :class:`PlannerResult`.
 * Strategy graphs: :class:`GraphPlanner` plans a linear graph node by node with backtracking
-  into a :class:`PlanResult`.
+  into a :class:`PlanResult`, over one or several arm chains, with grasps attached at Pick
+  goals and released at Place goals (a :class:`PlanContext` per level).
+* Robots and scenes: :func:`map_to_robot` (which model constraints a robot plans, which are
+  deferred to the relax stage, §4.3; grasps), :func:`plan_in_scene` (a :class:`ScenePlan`:
+  mapping, planning, timing, densified :class:`pbd.io.Plan`, grasp quality at Pick goals by
+  :func:`robot_grasp_quality`), :class:`SceneCollision`; :func:`plan_to_file` (the ``plan``
+  stage and ``pbd plan``: sampled scene, plan MCAP, path and physics-replay checks, summary).
 * Reference problems: :func:`sphere_problem`, :func:`torus_problem`,
   :func:`arm_height_problem`, :func:`random_constraint_set`.
 """
@@ -27,6 +33,7 @@ from pbd.planning._examples import (
     ArmProblem,
     arm_height_problem,
     example_resolver,
+    pringles_grasp_graph,
     random_constraint_set,
     sphere_function,
     sphere_problem,
@@ -34,8 +41,10 @@ from pbd.planning._examples import (
     torus_problem,
 )
 from pbd.planning._goals import ConstraintStats, GoalSampler, GoalSet, SamplingPair, sampling_pairs
-from pbd.planning._graph import GraphPlanner, PlanResult, Segment
+from pbd.planning._graph import GraphPlanner, PlanContext, PlanResult, Segment
+from pbd.planning._mapping import DeferredConstraint, GraspEvent, RobotMapping, map_to_robot
 from pbd.planning._ompl import solve_ompl
+from pbd.planning._plan_file import add_plan_arguments, one_line, plan_to_file, run_plan_args
 from pbd.planning._problem import ConstrainedProblem, task_space_resolution
 from pbd.planning._projection import (
     ConstraintProjector,
@@ -43,12 +52,35 @@ from pbd.planning._projection import (
     project_newton,
     project_rgd,
 )
+from pbd.planning._robot_plan import (
+    SceneCollision,
+    ScenePlan,
+    free_start,
+    plan_in_scene,
+    robot_grasp_quality,
+    timed_path,
+)
 from pbd.planning._state import PIN_MAX_BATCH, FrameResolver, FrameSpec, RobotWorldState
 
 __all__ = [
     "ContactProjection",
     "project_contact",
     "GraphPlanner",
+    "PlanContext",
+    "DeferredConstraint",
+    "GraspEvent",
+    "RobotMapping",
+    "map_to_robot",
+    "SceneCollision",
+    "add_plan_arguments",
+    "one_line",
+    "plan_to_file",
+    "run_plan_args",
+    "ScenePlan",
+    "free_start",
+    "plan_in_scene",
+    "robot_grasp_quality",
+    "timed_path",
     "PlanResult",
     "Segment",
     "ConstraintStats",
@@ -59,6 +91,7 @@ __all__ = [
     "ArmProblem",
     "arm_height_problem",
     "example_resolver",
+    "pringles_grasp_graph",
     "random_constraint_set",
     "sphere_function",
     "sphere_problem",

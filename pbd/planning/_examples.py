@@ -11,11 +11,14 @@
   vector component), box regions relative to the world, above a block, with self- and world-
   collision checks (python-fcl via :class:`~pbd.world.CollisionWorld`) and the 1 cm / 1°
   path resolution.
+* :func:`pringles_grasp_graph` — a hand-written robot strategy graph: reach, side-grasp and lift
+  the Pringles can of the ``grasp_pringles`` scene with adero's right hand.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
@@ -32,6 +35,9 @@ from pbd.planning._state import FrameResolver
 from pbd.regions import Box, Cylinder, Hypercube, Region, Sphere
 from pbd.spatial import matrix_from_rotvec, transform_from_pose
 from pbd.world import CollisionWorld, Kinematics, Robot, Shape, load_robot
+
+if TYPE_CHECKING:
+    from pbd.graph import StrategyGraph
 
 
 def _sphere_free(x: NDArray[np.float64]) -> bool:
@@ -291,3 +297,119 @@ def random_constraint_set(rng: np.random.Generator, m: int) -> ConstraintSet:
             axis = tuple(float(a) for a in rng.normal(size=3))
             out.append(DirectionConstraint(id=f"c{i}", frames=(e1, e2, e3), region=reg, axis=axis))
     return ConstraintSet(tuple(out))
+
+
+def _half_box(center: list[float], half: list[float]) -> Box:
+    h = np.asarray(half, dtype=np.float64)
+    return Box(center, [0.0, 0.0, 0.0], -h, h)
+
+
+def pringles_grasp_graph(unreachable: bool = False) -> StrategyGraph:
+    """A side grasp of the Pringles can in the ``grasp_pringles`` scene with robot palm frames.
+
+    ``n0`` (start) -> ``n1`` pregrasp: the palm 13 cm on the can's -y side, 11 cm up, its
+    normal (palm -z) along world +y -> ``n2`` grasp: the palm 7 cm from the can axis (a Pick
+    goal: grasp quality of the right hand) -> ``n3`` lifted: the can 10 cm above where it was
+    grasped (``start@n2/pringles``), upright. The arc ``n1 -> n2`` keeps the palm at the can's
+    height; ``n2 -> n3`` keeps the can upright (§5.2.1, Tables 5.1–5.4, written by hand).
+    ``unreachable=True`` moves the pregrasp region 2 m to the side (no goal exists).
+    """
+    from pbd.constraints import GraspQualityConstraint
+    from pbd.graph import Arc, Frame, Node, StrategyGraph
+
+    palm_obj = ("right/palm", "pringles", "world")
+
+    def palm_dir(cid: str) -> DirectionConstraint:
+        return DirectionConstraint(
+            id=cid,
+            frames=("right/palm", "world", "world"),
+            axis=(0.0, 0.0, -1.0),
+            region=_half_box([0.0, 0.97, 0.0], [0.3, 0.05, 0.25]),
+        )
+
+    upright = _half_box([0.0, 0.0, 0.97], [0.2, 0.2, 0.05])
+    frames = (
+        Frame("world", "world"),
+        Frame("table", "object"),
+        Frame("pringles", "object"),
+        Frame("right", "human"),
+        Frame("right/palm", "human", parent="right"),
+        Frame("start@n2/pringles", "start", of="pringles", node="n2"),
+    )
+    c1 = [0.0, 2.0, 0.11] if unreachable else [0.0, -0.13, 0.11]
+    n1 = Node(
+        "n1",
+        (1.0, 1.5),
+        (
+            PositionConstraint(
+                id="n1.position.right/palm.pringles",
+                frames=palm_obj,
+                region=_half_box(c1, [0.02, 0.03, 0.02]),
+            ),
+            palm_dir("n1.direction.right/palm.pringles"),
+        ),
+    )
+    n2 = Node(
+        "n2",
+        (2.0, 2.5),
+        (
+            PositionConstraint(
+                id="n2.position.right/palm.pringles",
+                frames=palm_obj,
+                region=_half_box([0.0, -0.07, 0.11], [0.015, 0.01, 0.02]),
+            ),
+            palm_dir("n2.direction.right/palm.pringles"),
+            GraspQualityConstraint(
+                id="n2.grasp_quality.pringles.right",
+                frames=("pringles",),
+                hand="right",
+                region=Hypercube([0.0], [0.0], [1000.0]),
+            ),
+        ),
+    )
+    n3 = Node(
+        "n3",
+        (3.0, 3.5),
+        (
+            PositionConstraint(
+                id="n3.position.pringles.start@n2/pringles",
+                frames=("pringles", "start@n2/pringles", "start@n2/pringles"),
+                region=_half_box([0.0, 0.0, 0.1], [0.02, 0.02, 0.03]),
+            ),
+            DirectionConstraint(
+                id="n3.direction.pringles.world",
+                frames=("pringles", "world", "world"),
+                region=upright,
+            ),
+        ),
+    )
+    a12 = Arc(
+        "n1",
+        "n2",
+        (0.5, 2.0),
+        (
+            PositionConstraint(
+                id="n1->n2.position.right/palm.pringles",
+                frames=palm_obj,
+                region=Box([0.0, -0.1, 0.11], [0, 0, 0], [-0.05, -0.06, -0.04], [0.05, 0.06, 0.04]),
+            ),
+        ),
+    )
+    a23 = Arc(
+        "n2",
+        "n3",
+        (0.5, 2.0),
+        (
+            DirectionConstraint(
+                id="n2->n3.direction.pringles.world",
+                frames=("pringles", "world", "world"),
+                region=upright,
+            ),
+        ),
+    )
+    return StrategyGraph(
+        "grasp_pringles_robot",
+        (Node("n0", (0.0, 0.0)), n1, n2, n3),
+        (Arc("n0", "n1", (0.5, 3.0)), a12, a23),
+        frames=frames,
+    )

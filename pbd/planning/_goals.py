@@ -14,13 +14,16 @@ projecting it is hopeless for thin goal manifolds, so (§3.4.2):
 3. The body pose becomes a target for the arm tip (the body's offset from the tip at the seed
    configuration; rigid for frames on the tip link and objects attached to it) and inverse
    kinematics solves the arm chain, seeded with the previous result (so several pairs
-   accumulate into one configuration).
+   accumulate into one configuration); every other attempt starts from a random arm
+   configuration instead of the current one, so that other IK branches are found too.
 4. The configuration is projected onto all node constraints (:class:`ConstraintProjector`);
    it is accepted when the node constraints and the incoming/outgoing arc constraints hold and
    it is collision-free.
 
-Bodies without a complete pair, and attempts after IK failures, fall back to a random
-configuration of the chain that is then projected (the RGD goal sampling of [10] in the thesis).
+Bodies with position constraints only are placed at a sampled position with their orientation
+at the seed configuration. Nodes without position constraints, and attempts after IK
+failures, fall back to a random configuration of the chain that is then projected (the RGD goal
+sampling of [10] in the thesis).
 
 Every attempt updates per-constraint counts (satisfied / violated at the projected
 configuration): the inconsistency statistics of §4.5.2. Sampling stops at ``max_goals`` (thesis:
@@ -79,6 +82,8 @@ class GoalSet:
         Per-constraint counts over all attempts (node and arc constraints).
     reason : str
         ``"ok"``, ``"max_goals"`` (stopped at the budget), ``"timeout"`` or ``"empty_goal_set"``.
+    satisfied : int
+        Attempts whose projected configuration obeyed every constraint (collision-free or not).
     """
 
     goals: NDArray[np.float64]
@@ -86,6 +91,7 @@ class GoalSet:
     time: float
     statistics: Mapping[str, ConstraintStats] = field(default_factory=dict)
     reason: str = "ok"
+    satisfied: int = 0
 
     @property
     def empty(self) -> bool:
@@ -95,11 +101,15 @@ class GoalSet:
 
 @dataclass(frozen=True, eq=False)
 class SamplingPair:
-    """A position constraint and an orientation/direction constraint on one body e1."""
+    """A position constraint and an orientation/direction constraint on one body e1.
+
+    ``rotation`` None: a body with position constraints only; its sampled pose keeps the
+    body's orientation at the sampler's seed configuration.
+    """
 
     frame: str
     position: PositionConstraint
-    rotation: OrientationConstraint | DirectionConstraint
+    rotation: OrientationConstraint | DirectionConstraint | None
 
 
 def sampling_pairs(constraints: Sequence[Constraint]) -> dict[str, list[SamplingPair]]:
@@ -125,10 +135,11 @@ class GoalSampler:
         Incoming and outgoing arc constraints (required at the goal, not projected).
     kinematics : Kinematics
         For IK of the arm chain.
-    chain : str
-        IK chain name (e.g. ``"right"``).
-    tip : str
-        The chain's tip frame (e.g. ``"right/tcp"``).
+    chain : str or sequence of str
+        IK chain name(s) (e.g. ``"right"`` or ``("left", "right")``). With several chains each
+        body is placed by the chain that moves it (largest Jacobian on the chain's joints).
+    tip : str or sequence of str
+        The tip frame of each chain (e.g. ``"right/tcp"``).
     lower, upper : array_like, shape (dof,)
         Joint limits.
     collision_free : callable ``q -> bool``, optional
@@ -143,8 +154,8 @@ class GoalSampler:
         node: CompiledConstraints,
         arcs: Sequence[CompiledConstraints],
         kinematics: Kinematics,
-        chain: str,
-        tip: str,
+        chain: str | Sequence[str],
+        tip: str | Sequence[str],
         lower: ArrayLike,
         upper: ArrayLike,
         *,
@@ -155,23 +166,40 @@ class GoalSampler:
         self.node = node
         self.arcs = tuple(arcs)
         self.kin = kinematics
-        self.chain = chain
-        self.tip = tip
+        self.chains = (chain,) if isinstance(chain, str) else tuple(chain)
+        self.tips = (tip,) if isinstance(tip, str) else tuple(tip)
+        if len(self.chains) != len(self.tips) or not self.chains:
+            raise ValueError(f"need one tip per chain, got {self.chains} and {self.tips}")
+        self.chain, self.tip = self.chains[0], self.tips[0]
         self.lower = np.asarray(lower, dtype=np.float64)
         self.upper = np.asarray(upper, dtype=np.float64)
         self.collision_free = collision_free
         self.tol = float(tol)
         self.ik_restarts = int(ik_restarts)
         self.resolver = node.resolver
-        self.chain_idx = np.array(kinematics.chains[chain], dtype=np.intp)
+        self._chain_cols = [np.array(kinematics.chains[c], dtype=np.intp) for c in self.chains]
+        self.chain_idx = np.unique(np.concatenate(self._chain_cols))
+        self._body_chain: dict[str, int] = {}
         pairs = sampling_pairs(node.constraints)
+        for c in node.constraints:
+            # Position-only bodies (e.g. a hand near an object, any orientation): IK to a
+            # sampled position at the seed orientation beats a random configuration.
+            if isinstance(c, PositionConstraint) and c.e1 not in pairs:
+                pairs.setdefault(f"{c.e1}", [])
+        for f in [f for f, ps in pairs.items() if not ps]:
+            pairs[f] = [
+                SamplingPair(f, c, None)
+                for c in node.constraints
+                if isinstance(c, PositionConstraint) and c.e1 == f
+            ]
+        self._q_seed: NDArray[np.float64] | None = None
         # Only bodies that move with the robot can be placed by IK.
         self.pairs = {f: ps for f, ps in pairs.items() if self.resolver.depends_on_q(f)}
 
     def _order(self, chosen: list[SamplingPair]) -> list[SamplingPair]:
         # Fixed references first (§3.4.2: frame dependency order).
         def moving(p: SamplingPair) -> bool:
-            refs = (p.position.e2, p.position.e3, p.rotation.e3)
+            refs = (p.position.e2, p.position.e3) + ((p.rotation.e3,) if p.rotation else ())
             return any(self.resolver.depends_on_q(f) for f in refs)
 
         return sorted(chosen, key=moving)
@@ -181,6 +209,13 @@ class GoalSampler:
     ) -> NDArray[np.float64]:
         """A random world pose ``(4, 4)`` of the pair's body obeying both constraints."""
         p, r = pair.position, pair.rotation
+        if r is None:
+            P = self.resolver.poses([p.e2, p.e3], q[None])[0]
+            T = np.eye(4)
+            T[:3, 3] = p.inverse(p.sample_values(1, rng), P[0][None], P[1][None])[0]
+            seed = q if self._q_seed is None else self._q_seed
+            T[:3, :3] = self.resolver.poses([pair.frame], seed[None])[0, 0, :3, :3]
+            return T
         P = self.resolver.poses([p.e2, p.e3, r.e2, r.e3], q[None])[0]
         T = np.eye(4)
         T[:3, 3] = p.inverse(p.sample_values(1, rng), P[0][None], P[1][None])[0]
@@ -192,16 +227,27 @@ class GoalSampler:
             T[:3, :3] = r.inverse(v, P[2][None], P[3][None])[0]
         return T
 
+    def _chain_of(self, body: str, q: NDArray[np.float64]) -> int:
+        # The chain whose joints move the body most (fixed per body: kinematic structure).
+        if body not in self._body_chain:
+            if len(self.chains) == 1:
+                self._body_chain[body] = 0
+            else:
+                J = self.resolver.jacobians([body], q)[1][0]
+                norms = [np.linalg.norm(J[:, cols]) for cols in self._chain_cols]
+                self._body_chain[body] = int(np.argmax(norms))
+        return self._body_chain[body]
+
     def _ik(
         self, T_w_body: NDArray[np.float64], body: str, q: NDArray[np.float64], seed: int
     ) -> NDArray[np.float64]:
-        P = self.resolver.poses([self.tip, body], q[None])[0]
+        k = self._chain_of(body, q)
+        chain, tip = self.chains[k], self.tips[k]
+        P = self.resolver.poses([tip, body], q[None])[0]
         T_tip_body = invert_transform(P[0]) @ P[1]
         T_w_tip = T_w_body @ invert_transform(T_tip_body)
         target = invert_transform(self.resolver.T_w_root) @ T_w_tip
-        res = self.kin.ik(
-            self.chain, self.tip, target, q_seed=q, rng=seed, restarts=self.ik_restarts
-        )
+        res = self.kin.ik(chain, tip, target, q_seed=q, rng=seed, restarts=self.ik_restarts)
         return res.q
 
     def sample(
@@ -219,6 +265,7 @@ class GoalSampler:
         """
         rng = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
         q_seed = np.asarray(q_seed, dtype=np.float64)
+        self._q_seed = q_seed
         projector = ConstraintProjector(
             self.node, self.lower, self.upper, tol=self.tol, rng=rng, active=self.chain_idx
         )
@@ -228,6 +275,7 @@ class GoalSampler:
         goals: list[NDArray[np.float64]] = []
         t0 = time.perf_counter()
         attempts = 0
+        n_sat = 0
         reason = "timeout"
         while time.perf_counter() - t0 < time_limit:
             if max_attempts is not None and attempts >= max_attempts:
@@ -236,6 +284,13 @@ class GoalSampler:
             attempts += 1
             q = q_seed.copy()
             chosen = [ps[rng.integers(len(ps))] for ps in self.pairs.values()]
+            if chosen and attempts % 2 == 0:
+                # Every other attempt seeds IK from a random arm configuration: IK from the
+                # current configuration keeps finding the same (possibly colliding) branch,
+                # e.g. elbow down into a table.
+                q[self.chain_idx] = rng.uniform(
+                    self.lower[self.chain_idx], self.upper[self.chain_idx]
+                )
             if chosen:
                 for pair in self._order(chosen):
                     T = self._body_pose(pair, q, rng)
@@ -256,6 +311,7 @@ class GoalSampler:
                     succ[cid] += 1
             if viol.any():
                 continue
+            n_sat += 1
             if self.collision_free is not None and not self.collision_free(q):
                 continue
             goals.append(q)
@@ -266,4 +322,4 @@ class GoalSampler:
         G = np.stack(goals) if goals else np.zeros((0, q_seed.size))
         if not goals:
             reason = "empty_goal_set"
-        return GoalSet(G, attempts, time.perf_counter() - t0, stats, reason)
+        return GoalSet(G, attempts, time.perf_counter() - t0, stats, reason, n_sat)

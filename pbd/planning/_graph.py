@@ -14,18 +14,31 @@ again to the remaining goals of node ``i``; when they run out, the search return
 ``i - 1``. ``progress`` is the index of the last node reached (``-1``: none).
 
 Failures are results, never exceptions: ``reason`` is ``"solved"``, ``"timeout"``,
-``"empty_goal_set"`` (no goal found for a node), ``"inconsistent_constraints"`` (a node or arc
-constraint never held in any goal-sampling attempt), ``"segment_failed"`` (goals exist but no
+``"empty_goal_set"`` (no goal found for a node: some node or arc constraint never held in any
+goal-sampling attempt — a region out of reach — or every goal collided),
+``"inconsistent_constraints"`` (every constraint held in some attempt, never all together),
+``"segment_failed"`` (goals exist but no
 path reached them), ``"invalid_start"``, ``"non_linear_graph"`` (linearization failed) or
 ``"unsupported_constraints"`` (active constraints that need a simulator state and no
 ``state_factory``). The reason is that of the deepest node tried.
+
+Several arms (``chain``/``tip`` sequences) are planned together: goal sampling places each body
+with the chain that moves it and segments are planned in the union of the chains' joints.
+
+Grasps (§5.2.1): ``grasps`` lists objects picked at a node (attached, from the configuration
+reached there, rigidly to a robot frame for the following segments) and placed at a later node
+(detached there; the object then rests where it was put). Start frames ``start@<node>/<frame>``
+(§4.2.3) are frozen to the frame's pose when ``<node>`` is reached. Both make the frame
+resolution depend on the goals chosen earlier, so each level gets its own resolver (a
+:class:`PlanContext`) built from the configurations reached before it; constraints on start
+frames of nodes not reached yet are left out at that level.
 """
 
 from __future__ import annotations
 
 import time
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from types import MappingProxyType
 
 import numpy as np
@@ -40,6 +53,7 @@ from pbd.planning._goals import ConstraintStats, GoalSampler, GoalSet
 from pbd.planning._ompl import solve_ompl
 from pbd.planning._problem import ConstrainedProblem, task_space_resolution
 from pbd.planning._state import FrameResolver
+from pbd.spatial import invert_transform
 
 
 @dataclass(frozen=True, eq=False)
@@ -73,6 +87,9 @@ class PlanResult:
         Seconds.
     order : tuple of str
         The node order planned.
+    relaxed : tuple of str
+        Constraints of the first arc left out of the first segment because the start violates
+        them (a robot start outside the demonstrated start region).
     """
 
     success: bool
@@ -83,6 +100,34 @@ class PlanResult:
     statistics: Mapping[str, ConstraintStats] = field(default_factory=dict)
     planning_time: float = 0.0
     order: tuple[str, ...] = ()
+    relaxed: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True, eq=False)
+class PlanContext:
+    """Frame resolution at one level of the search.
+
+    Attributes
+    ----------
+    resolver : FrameResolver
+        With the attachments holding during the segment into the level's node and the start
+        frames of the nodes reached before it.
+    attachments : mapping str -> (str, ndarray (4, 4))
+        Instance -> (robot frame, ``T_frame_instance``).
+    object_poses : mapping str -> ndarray (4, 4)
+        World poses of instances that are not attached (moved ones where they were put).
+    touching : frozenset of str
+        Instances the hands may touch in this level's segment: the attached ones and the one
+        picked at the level's node (the approach ends in contact).
+    """
+
+    resolver: FrameResolver
+    attachments: Mapping[str, tuple[str, NDArray[np.float64]]]
+    object_poses: Mapping[str, NDArray[np.float64]]
+    touching: frozenset[str] = frozenset()
+
+
+CollisionFactory = Callable[[PlanContext], Callable[[NDArray[np.float64]], bool]]
 
 
 class GraphPlanner:
@@ -93,8 +138,8 @@ class GraphPlanner:
     resolver : FrameResolver
     joint_names : sequence of str
         Robot joints in configuration order.
-    chain, tip : str
-        IK chain and its tip frame for goal sampling (e.g. ``"right"``, ``"right/tcp"``).
+    chain, tip : str or sequence of str
+        IK chain(s) and tip frame(s) for goal sampling (e.g. ``"right"``, ``"right/tcp"``).
     lower, upper : array_like, shape (dof,)
         Joint limits.
     collision_free : callable ``q -> bool``, optional
@@ -117,14 +162,24 @@ class GraphPlanner:
     state_factory : callable, optional
         World states for constraint types beyond frames and joints (force, contact, ...);
         without it a graph holding such active constraints gives ``"unsupported_constraints"``.
+    grasps : sequence, optional
+        Items with ``object``, ``frame`` (robot frame), ``pick`` (node id) and ``place`` (node
+        id or None), e.g. :class:`~pbd.planning.GraspEvent`.
+    start_frames : mapping str -> (node, frame), optional
+        Start frame id -> the node at which it is frozen and the frame it copies.
+    collision_factory : callable ``PlanContext -> (q -> bool)``, optional
+        Collision checks that follow the attachments of a level; replaces ``collision_free``.
+    goal_rounds : int
+        Goal-sampling rounds (``goal_time`` each) at a node whose goal set came out empty
+        before backtracking (1: backtrack at once; the thesis samples once).
     """
 
     def __init__(
         self,
         resolver: FrameResolver,
         joint_names: Sequence[str],
-        chain: str,
-        tip: str,
+        chain: str | Sequence[str],
+        tip: str | Sequence[str],
         lower: ArrayLike,
         upper: ArrayLike,
         *,
@@ -139,6 +194,10 @@ class GraphPlanner:
         epsilon: float = 0.1,
         too_far: Callable[[NDArray[np.float64], NDArray[np.float64]], bool] | None = None,
         state_factory: StateFactory | None = None,
+        grasps: Sequence = (),
+        start_frames: Mapping[str, tuple[str, str]] | None = None,
+        collision_factory: CollisionFactory | None = None,
+        goal_rounds: int = 1,
     ):
         if backend not in ("cbirrt", "ompl"):
             raise ValueError(f"backend must be 'cbirrt' or 'ompl', got {backend!r}")
@@ -157,13 +216,72 @@ class GraphPlanner:
         self.time_limit = float(time_limit)
         self.max_segment_attempts = int(max_segment_attempts)
         self.epsilon = float(epsilon)
-        self.chain_idx = np.array(resolver.kin.chains[chain], dtype=np.intp)
-        self.too_far = too_far or task_space_resolution(resolver, [tip])
+        self.chains = (chain,) if isinstance(chain, str) else tuple(chain)
+        self.tips = (tip,) if isinstance(tip, str) else tuple(tip)
+        self.chain_idx = np.unique(
+            np.concatenate([np.array(resolver.kin.chains[c], dtype=np.intp) for c in self.chains])
+        )
+        self._too_far = too_far
+        self.too_far = too_far or task_space_resolution(resolver, list(self.tips))
         self.state_factory = state_factory
+        self.grasps = tuple(grasps)
+        self.start_frames = dict(start_frames or {})
+        self.collision_factory = collision_factory
+        self.goal_rounds = int(goal_rounds)
 
-    def _compile(self, constraints: Sequence) -> CompiledConstraints:
-        active = ConstraintSet(tuple(c for c in constraints if c.active))
-        return CompiledConstraints(active, self.resolver, self.joint_names, self.state_factory)
+    def _compile(
+        self, constraints: Sequence, resolver: FrameResolver | None = None, skip=frozenset()
+    ) -> CompiledConstraints:
+        active = ConstraintSet(
+            tuple(c for c in constraints if c.active and not (set(c.frames) & skip))
+        )
+        return CompiledConstraints(
+            active, resolver or self.resolver, self.joint_names, self.state_factory
+        )
+
+    def _context(
+        self, order: Sequence[str], level: int, reached: Sequence, base: PlanContext
+    ) -> PlanContext:
+        """The frame resolution for ``level`` given the configurations reached before it."""
+        if not self.grasps and not self.start_frames:
+            return base
+        picked_here = frozenset(g.object for g in self.grasps if g.pick == order[level])
+        kin, T_root = self.resolver.kin, self.resolver.T_w_root
+        poses = dict(base.object_poses)
+        att: dict[str, tuple[str, NDArray[np.float64]]] = {}
+        starts: dict[str, NDArray[np.float64]] = {}
+        ctx = base
+        for j in range(level):
+            q = reached[j][0]
+            nid = order[j]
+            for sid, (node, of) in self.start_frames.items():
+                if node == nid:
+                    try:
+                        starts[sid] = ctx.resolver.poses([of], q[None])[0, 0]
+                    except PbdError:
+                        continue
+            changed = False
+            for g in self.grasps:
+                if g.pick == nid and g.object not in att and g.object in poses:
+                    T_w_f = ctx.resolver.poses([g.frame], q[None])[0, 0]
+                    att[g.object] = (g.frame, invert_transform(T_w_f) @ poses.pop(g.object))
+                    changed = True
+                elif g.place == nid and g.object in att:
+                    frame, T_f_o = att.pop(g.object)
+                    poses[g.object] = ctx.resolver.poses([frame], q[None])[0, 0] @ T_f_o
+                    changed = True
+            if changed or j == level - 1:
+                ctx = PlanContext(
+                    FrameResolver(
+                        kin,
+                        _MovedStatic(self.resolver, base.object_poses, poses, dict(starts)),
+                        att,
+                        T_root,
+                    ),
+                    dict(att),
+                    dict(poses),
+                )
+        return replace(ctx, touching=frozenset(att) | picked_here)
 
     def _segment(
         self,
@@ -172,8 +290,16 @@ class GraphPlanner:
         goals: NDArray[np.float64],
         time_limit: float,
         rng: np.random.Generator,
+        collision_free: Callable[[NDArray[np.float64]], bool] | None = None,
+        too_far: Callable | None = None,
     ) -> PlannerResult:
-        free = self.collision_free or (lambda q: True)
+        same = np.flatnonzero(np.all(np.abs(goals - q0[None]) <= 1e-9, axis=1))
+        if same.size:
+            # The goal is where the robot stands (a node without constraints).
+            return PlannerResult(
+                True, q0[self.chain_idx][None], 0.0, "solved", "none", goal_index=int(same[0])
+            )
+        free = collision_free or (lambda q: True)
         problem = ConstrainedProblem.from_constraints(
             arc,
             self.lower,
@@ -182,7 +308,7 @@ class GraphPlanner:
             goals,
             tolerance=self.tol,
             collision_free=free,
-            too_far=self.too_far,
+            too_far=too_far or self.too_far,
             joints=self.chain_idx,
             q_fixed=q0,
             rng=rng,
@@ -204,20 +330,47 @@ class GraphPlanner:
             order = g.topological_order()
         except PbdError:
             return PlanResult(False, -1, "non_linear_graph", np.zeros((0, q_start.size)), ())
-        if self.collision_free is not None and not self.collision_free(q_start):
-            return PlanResult(False, -1, "invalid_start", q_start[None], (), order=tuple(order))
         nodes = [g.node(n) for n in order]
         arcs_in = [None] + [
             next(a for a in g.arcs if a.from_node == order[i - 1] and a.to_node == order[i])
             for i in range(1, len(order))
         ]
+        level_of = {nid: i for i, nid in enumerate(order)}
+        base = PlanContext(self.resolver, {}, self._instance_poses(g))
+        first = frozenset(gr.object for gr in self.grasps if gr.pick == order[0])
+        n = len(nodes)
+
+        def compile_level(level: int, ctx: PlanContext) -> tuple:
+            # Start frames of nodes not reached yet cannot be resolved at this level.
+            skip = frozenset(
+                sid for sid, (nd, _) in self.start_frames.items() if level_of.get(nd, n) >= level
+            )
+            r = ctx.resolver
+            node = self._compile(nodes[level].constraints, r, skip)
+            arc = self._compile(arcs_in[level].constraints if arcs_in[level] else (), r, skip)
+            out = self._compile(arcs_in[level + 1].constraints if level + 1 < n else (), r, skip)
+            if self.collision_factory is not None:
+                free = self.collision_factory(ctx)
+            else:
+                free = self.collision_free
+            far = self._too_far or task_space_resolution(r, list(self.tips))
+            return node, arc, out, free, far
+
         try:
-            node_cc = [self._compile(n.constraints) for n in nodes]
-            arc_cc = [self._compile(a.constraints if a is not None else ()) for a in arcs_in]
+            compiled: list[tuple | None] = [None] * n
+            compiled[0] = compile_level(0, replace(base, touching=first))
+            # Unsupported types and unknown frames fail here, before any planning.
+            every_start = frozenset(self.start_frames)
+            for nd, a in zip(nodes, arcs_in, strict=True):
+                self._compile(nd.constraints, self.resolver, every_start)
+                self._compile(a.constraints if a else (), self.resolver, every_start)
         except PbdError:
             return PlanResult(
                 False, -1, "unsupported_constraints", q_start[None], (), order=tuple(order)
             )
+        free0 = compiled[0][3]
+        if free0 is not None and not free0(q_start):
+            return PlanResult(False, -1, "invalid_start", q_start[None], (), order=tuple(order))
         stats: dict[str, list[int]] = {}
 
         def add_stats(gs: GoalSet) -> None:
@@ -226,16 +379,16 @@ class GraphPlanner:
                 s[0] += st.success
                 s[1] += st.failure
 
-        n = len(nodes)
         # Depth-first search over goal choices: per level the goals not tried yet, and the
         # (configuration, segment) reached there on the current chain.
         remaining: list[NDArray[np.float64] | None] = [None] * n
         reached: list[tuple[NDArray[np.float64], Segment] | None] = [None] * n
         attempts = [0] * n
+        rounds = [0] * n
+        relaxed: set[str] = set()
         best: tuple[Segment, ...] = ()
         level = 0
         progress = -1
-        reason = "timeout"
         # The failure at the deepest node tried explains the result (backtracking may fail
         # shallower nodes afterwards only because of it).
         deep = (-1, "timeout")
@@ -246,35 +399,63 @@ class GraphPlanner:
                 deep = (at, why)
 
         timed_out = False
+        unsupported = False
         while 0 <= level < n:
             if time.perf_counter() - t0 > self.time_limit:
                 timed_out = True
                 break
             q0 = q_start if level == 0 else reached[level - 1][0]  # type: ignore[index]
             if remaining[level] is None:
-                arcs = [arc_cc[level]] + ([arc_cc[level + 1]] if level + 1 < n else [])
-                sampler = GoalSampler(
-                    node_cc[level],
-                    arcs,
-                    self.resolver.kin,
-                    self.chain,
-                    self.tip,
-                    self.lower,
-                    self.upper,
-                    collision_free=self.collision_free,
-                    tol=self.tol,
-                )
-                budget = min(self.goal_time, self.time_limit - (time.perf_counter() - t0))
-                gs = sampler.sample(q0, rng, max_goals=self.max_goals, time_limit=budget)
-                add_stats(gs)
-                if gs.empty:
-                    never = [c for c, st in gs.statistics.items() if st.success == 0 < st.failure]
-                    fail(level, "inconsistent_constraints" if never else "empty_goal_set")
-                    # Backtrack: another goal of the previous node may make this one feasible.
-                    level -= 1
-                    continue
-                remaining[level] = gs.goals
-                attempts[level] = 0
+                if level > 0:
+                    try:
+                        compiled[level] = compile_level(
+                            level, self._context(order, level, reached, base)
+                        )
+                    except PbdError:
+                        unsupported = True
+                        fail(level, "unsupported_constraints")
+                        break
+                node_cc, arc_cc, out_cc, free, _ = compiled[level]  # type: ignore[misc]
+                if node_cc.m == 0:
+                    # Nothing to reach (the source node of a learned model): stay.
+                    ok = all(not c.violations(q0[None], self.tol)[0].any() for c in (arc_cc,))
+                    remaining[level] = q0[None] if ok else np.zeros((0, q0.size))
+                    attempts[level] = 0
+                else:
+                    sampler = GoalSampler(
+                        node_cc,
+                        [arc_cc, out_cc],
+                        node_cc.resolver.kin,
+                        self.chains,
+                        self.tips,
+                        self.lower,
+                        self.upper,
+                        collision_free=free,
+                        tol=self.tol,
+                    )
+                    budget = min(self.goal_time, self.time_limit - (time.perf_counter() - t0))
+                    gs = sampler.sample(q0, rng, max_goals=self.max_goals, time_limit=budget)
+                    add_stats(gs)
+                    if gs.empty:
+                        # A constraint that never held: its region is out of reach; all
+                        # held sometimes but never together: they contradict each other.
+                        never = [
+                            c for c, st in gs.statistics.items() if st.success == 0 < st.failure
+                        ]
+                        jointly = gs.satisfied == 0 and gs.attempts > 0 and not never
+                        fail(level, "inconsistent_constraints" if jointly else "empty_goal_set")
+                        rounds[level] += 1
+                        if rounds[level] < self.goal_rounds and not (never and gs.attempts >= 20):
+                            # Goal sampling is random: sample again before backtracking
+                            # (unless a region was never reached in a fair number of tries).
+                            continue
+                        rounds[level] = 0
+                        # Backtrack: another goal of the previous node may make this one
+                        # feasible.
+                        level -= 1
+                        continue
+                    remaining[level] = gs.goals
+                    attempts[level] = 0
             goals = remaining[level]
             assert goals is not None
             if goals.shape[0] == 0 or attempts[level] >= self.max_segment_attempts:
@@ -283,8 +464,20 @@ class GraphPlanner:
                 level -= 1
                 continue
             attempts[level] += 1
+            _, arc_cc, _, free, far = compiled[level]  # type: ignore[misc]
+            bad = arc_cc.violations(q0[None], self.tol)[0] if arc_cc.m else np.zeros(0, bool)
+            if bad.any() and np.array_equal(q0, q_start):
+                # The robot's start is not a demonstrated one: the constraints of the first
+                # arc out of it (after a source node without constraints) that do not hold
+                # there cannot hold along the path from it; they are left out of this segment
+                # (and reported as relaxed).
+                keep = [c for c, b in zip(arc_cc.constraints, bad, strict=True) if not b]
+                relaxed.update(c.id for c, b in zip(arc_cc.constraints, bad, strict=True) if b)
+                arc_cc = CompiledConstraints(
+                    keep, arc_cc.resolver, self.joint_names, self.state_factory
+                )
             budget = min(self.segment_time, self.time_limit - (time.perf_counter() - t0))
-            res = self._segment(arc_cc[level], q0, goals, max(budget, 0.0), rng)
+            res = self._segment(arc_cc, q0, goals, max(budget, 0.0), rng, free, far)
             if not res.success:
                 continue
             gi = res.goal_index if res.goal_index >= 0 else 0
@@ -301,8 +494,10 @@ class GraphPlanner:
                 progress = level
                 best = tuple(r[1] for r in reached[: level + 1] if r is not None)
             level += 1
-        success = level == n
-        reason = "timeout" if timed_out else deep[1]
+        success = level == n and not unsupported
+        # A failure beyond the last reached node explains a time-out too (e.g. the time ran
+        # out while goals were resampled for a node with an empty goal set).
+        reason = deep[1] if (not timed_out or deep[0] > progress) else "timeout"
         segs = tuple(r[1] for r in reached if r is not None) if success else best
         path = (
             np.concatenate([sg.path if k == 0 else sg.path[1:] for k, sg in enumerate(segs)])
@@ -319,7 +514,46 @@ class GraphPlanner:
             statistics,
             time.perf_counter() - t0,
             tuple(order),
+            tuple(sorted(relaxed)),
         )
+
+    def _instance_poses(self, g: StrategyGraph) -> dict[str, NDArray[np.float64]]:
+        """World poses of the graph's grasped instances at rest (for attaching them)."""
+        out = {}
+        for gr in self.grasps:
+            try:
+                out[gr.object] = self.resolver.poses(
+                    [gr.object], np.zeros((1, self.resolver.kin.dof))
+                )[0, 0]
+            except PbdError:
+                continue
+        return out
+
+
+class _MovedStatic:
+    """Static frame poses with moved instances and frozen start frames (a callable source)."""
+
+    def __init__(
+        self,
+        base: FrameResolver,
+        rest: Mapping[str, NDArray[np.float64]],
+        moved: Mapping[str, NDArray[np.float64]],
+        starts: Mapping[str, NDArray[np.float64]],
+    ):
+        self.base = base
+        self.rest = rest
+        self.moved = moved
+        self.starts = starts
+
+    def __call__(self, frame_id: str) -> NDArray[np.float64]:
+        if frame_id in self.starts:
+            return self.starts[frame_id]
+        inst = frame_id.split("/", 1)[0]
+        T = self.base.spec(frame_id).T
+        if inst in self.moved and inst in self.rest:
+            # The frame keeps its pose relative to its instance.
+            return self.moved[inst] @ invert_transform(self.rest[inst]) @ T
+        return T
 
 
 def _full(q0: NDArray[np.float64], idx: NDArray[np.intp], x: NDArray[np.float64]):

@@ -115,3 +115,69 @@ def test_constraints_needing_a_simulator_give_a_result(albert):
     )
     res = planner.plan(_graph((force,)), robot.home, rng=0)
     assert not res.success and res.reason == "unsupported_constraints" and res.progress == -1
+
+
+def test_two_arms_reach_their_regions_in_one_node():
+    from pbd.world import load_robot
+
+    robot = load_robot("adero")
+    resolver = FrameResolver(robot.kinematics())
+
+    def box(cid, frame, center):
+        return PositionConstraint(
+            id=cid,
+            frames=(frame, "world", "world"),
+            region=Box(center, [0, 0, 0], [-0.03] * 3, [0.03] * 3),
+        )
+
+    node = Node(
+        "both",
+        (1.0, 2.0),
+        (
+            box("left.pos", "left/tcp", [0.6, 0.35, 1.05]),
+            box("right.pos", "right/tcp", [0.6, -0.35, 1.05]),
+        ),
+    )
+    g = StrategyGraph(
+        "two_arms", (Node("start", (0.0, 0.0)), node), (Arc("start", "both", (0.5, 2.0)),)
+    )
+    planner = GraphPlanner(
+        resolver,
+        robot.joint_names,
+        ("left", "right"),
+        ("left/tcp", "right/tcp"),
+        robot.lower,
+        robot.upper,
+        max_goals=3,
+        goal_time=2.0,
+        time_limit=20.0,
+    )
+    res = planner.plan(g, robot.home, rng=1)
+    assert res.success, res.reason
+    P = resolver.poses(["left/tcp", "right/tcp"], res.path[-1:])[0]
+    np.testing.assert_allclose(P[0, :3, 3], [0.6, 0.35, 1.05], atol=0.03 + 1e-4)
+    np.testing.assert_allclose(P[1, :3, 3], [0.6, -0.35, 1.05], atol=0.03 + 1e-4)
+    # Both arms moved; the hands stayed.
+    for side in ("left", "right"):
+        arm = list(robot.arms[side])
+        assert np.abs(res.path[-1, arm] - robot.home[arm]).max() > 1e-3
+    hands = [i for s in ("left", "right") for i in robot.hands[s]]
+    np.testing.assert_allclose(res.path[:, hands], robot.home[hands][None].repeat(len(res.path), 0))
+
+
+def test_first_arc_constraints_violated_at_the_start_are_relaxed(albert):
+    robot, resolver, planner = _planner(albert)
+    g = _graph()
+    # The home TCP is at z = 1.088 m, outside this first-arc band: the band cannot hold on the
+    # way out of the start, so it is left out of that segment and reported.
+    band = _pos("s.band", [0.85, 0.0, 1.0], [-0.4, -0.7, -0.04], [0.4, 0.7, 0.04])
+    src = Node("s", (0.0, 0.0))
+    g = StrategyGraph(
+        "carry_from_start", (src, *g.nodes), (Arc("s", "n1", (0.5, 2.0), (band,)), *g.arcs)
+    )
+    res = planner.plan(g, robot.home, rng=0)
+    assert res.success, res.reason
+    assert res.relaxed == ("s.band",)
+    # The goal of n1 still obeys the band (a goal must obey its incoming arc).
+    z = resolver.poses(["right/tcp"], res.segments[1].path[-1:])[0, 0, 2, 3]
+    assert abs(z - 1.0) <= 0.04 + 1e-4

@@ -1,0 +1,325 @@
+"""Plan a model into a plan MCAP and a summary, with checks (the ``plan`` stage's work;
+DESIGN §4.5, §6; thesis §3.4, §5.2).
+
+:func:`plan_to_file` samples a fresh scene from the scene file's randomisation
+(``Scene.sample``: object poses the teacher never used), plans the model for the robot
+(:func:`pbd.planning.plan_in_scene`: constraint mapping §4.3, goal sampling §3.4.2, CBiRRT
+§3.4.3, grasps §5.2.1), densifies the path to 1 cm / 1°, writes the plan MCAP
+(:func:`pbd.simulation.write_robot_plan`), then checks it:
+
+* ``path_check``: the planned constraints re-checked on the dense plan (node constraints when
+  the node is reached, arc constraints over the segment; :func:`pbd.simulation.check_constraints`
+  with tolerance 1e-3), the largest step of any robot frame (m, deg) and collisions at every
+  dense sample;
+* ``replay``: the plan executed in pybullet physics (:func:`pbd.simulation.replay`) and the
+  constraints checked on the simulated states (tolerance 1 cm / rad);
+* ``grasp_quality``: ε of the robot hand closed on the object at each Pick goal against the
+  model's bound;
+* ``deferred``: the model constraints not planned (finger, force, contact, preshape: the relax
+  stage, §4.3), counted and listed.
+
+The summary (YAML) is written next to the MCAP (``summary.yaml`` unless ``summary`` is given).
+``success`` is: planned to the last node and the path check holds. Failures (time-out, empty
+goal set, inconsistent constraints) are results: the MCAP then holds the path up to the last
+node reached.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import math
+import os
+import sys
+import tempfile
+import time
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from pbd._errors import PbdError
+from pbd.graph import StrategyGraph, load_graph
+from pbd.io import plan_metadata, step_sizes
+from pbd.planning._robot_plan import plan_in_scene
+from pbd.simulation import (
+    PhysicsWorld,
+    ReplayResult,
+    ReplayStateBuilder,
+    check_constraints,
+    replay,
+    write_robot_plan,
+)
+from pbd.world import Robot, Scene, load_robot, load_scene, scene_path
+
+__all__ = ["add_plan_arguments", "one_line", "plan_to_file", "run_plan_args"]
+
+PATH_TOL = 1e-3
+REPLAY_TOL = 1e-2
+
+
+def _load_scene(scene: str | os.PathLike[str]) -> Scene:
+    p = Path(scene)
+    if p.suffix in (".yaml", ".yml") or p.exists():
+        return load_scene(p)
+    return load_scene(scene_path(str(scene)))
+
+
+def _write_text(path: Path, text: str) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
+    try:
+        with os.fdopen(fd, "w") as f:
+            f.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def _windows(graph: StrategyGraph, sp: Any) -> list[tuple[tuple[float, float], list]]:
+    """(window, active planned constraints) for every reached node and planned segment."""
+    out = []
+    for n in graph.nodes:
+        if n.id in sp.node_times:
+            t = sp.node_times[n.id]
+            out.append(((t, t), [c for c in n.constraints if c.active]))
+    arcs = {a.id: a for a in graph.arcs}
+    for aid, w in sp.segment_windows:
+        a = arcs.get(aid) or next(
+            (x for x in graph.arcs if f"{x.from_node}->{x.to_node}" == aid), None
+        )
+        if a is not None:
+            out.append((w, [c for c in a.constraints if c.active]))
+    return out
+
+
+def _as_replay(plan: Any) -> ReplayResult:
+    """The planned states as a :class:`ReplayResult` (for :func:`check_constraints`)."""
+    z = np.zeros(plan.n)
+    return ReplayResult(True, "", plan.times, plan.positions, z, z, {}, dict(plan.object_poses))
+
+
+def _check_dict(chk: Any) -> dict[str, Any]:
+    return {
+        "ok": bool(chk.ok),
+        "reason": chk.reason,
+        "violated": [o.constraint_id for o in chk.outcomes if o.checked and not o.holds],
+        "unchecked": [o.constraint_id for o in chk.unchecked],
+        "max_distance": {o.constraint_id: round(o.max_distance, 6) for o in chk.outcomes},
+    }
+
+
+def plan_to_file(
+    model_yaml: str | os.PathLike[str],
+    scene: str | os.PathLike[str],
+    robot: str,
+    out_mcap: str | os.PathLike[str],
+    seed: int = 0,
+    time_limit: float = 30.0,
+    sample_scene: bool = True,
+    *,
+    summary: str | os.PathLike[str] | None = None,
+    do_replay: bool = True,
+) -> dict[str, Any]:
+    """Plan, write the MCAP and the summary, check (module docstring); returns the summary.
+
+    Parameters
+    ----------
+    model_yaml : path
+        Strategy graph (``models/<task>/preliminary.yaml`` or a hand-written model).
+    scene : str or path
+        Scene name (``workflows/scenes/<name>.yaml``) or scene file.
+    robot : str
+        Robot name (``adero``, ``albert``, ``pr2``).
+    out_mcap : path
+    seed : int
+        Seeds the scene sample and the planner.
+    time_limit : float
+        Planning limit, s.
+    sample_scene : bool
+        Draw object poses from the scene's randomisation (else the nominal scene).
+    summary : path, optional
+        Default ``summary.yaml`` next to ``out_mcap``.
+    do_replay : bool
+        Run the physics replay.
+
+    Raises
+    ------
+    PbdError
+        Unreadable model, scene or robot (planning failures are results, not errors).
+    """
+    out_mcap = Path(out_mcap)
+    summary_path = Path(summary) if summary is not None else out_mcap.parent / "summary.yaml"
+    graph = load_graph(model_yaml)
+    rob: Robot = load_robot(robot)
+    sc = _load_scene(scene)
+    rng = np.random.default_rng(seed)
+    if sample_scene:
+        sc = sc.sample(rng)
+    t0 = time.perf_counter()
+    sp = plan_in_scene(graph, sc, rob, seed=int(seed), time_limit=float(time_limit))
+    res = sp.result
+    plan = sp.plan
+    sha = hashlib.sha256(Path(model_yaml).read_bytes()).hexdigest()
+    stats = {k: {"success": v.success, "failure": v.failure} for k, v in res.statistics.items()}
+    scene_yaml = yaml.safe_dump(sc.to_dict(), sort_keys=False)
+    plan = replace(
+        plan,
+        metadata=plan_metadata(
+            model=str(model_yaml),
+            model_sha256=sha,
+            scene=sc.name,
+            robot=rob.name,
+            seed=int(seed),
+            success=res.success,
+            progress=res.progress,
+            planning_time=res.planning_time,
+            constraint_stats=stats,
+            reason=res.reason,
+            order=list(res.order),
+            deferred=sp.mapping.deferred_summary()["count"],
+        ),
+    )
+    out_mcap.parent.mkdir(parents=True, exist_ok=True)
+    write_robot_plan(out_mcap, plan, rob, scene_yaml)
+
+    windows = _windows(sp.mapping.graph, sp)
+    builder = ReplayStateBuilder(rob, sc, extra_poses=sp.start_poses)
+    path_chk = check_constraints(_as_replay(plan), windows, builder, tol=PATH_TOL)
+    d, a = step_sizes(plan, rob.kinematics())
+    collisions = (
+        sp.collision.plan_collisions(plan, sp.touch_from) if sp.collision is not None else []
+    )
+    path_ok = path_chk.ok and not collisions
+    quality = {}
+    for g in sp.mapping.grasps:
+        if g.quality.id in sp.grasp_qualities:
+            eps = sp.grasp_qualities[g.quality.id]
+            inside = g.quality.region.contains(np.array([[eps]]))
+            quality[g.quality.id] = {
+                "epsilon": round(eps, 6),
+                "ok": bool(np.ravel(inside)[0]),
+                "pick": g.pick,
+            }
+    summary_doc: dict[str, Any] = {
+        "success": bool(res.success and path_ok),
+        "planned": bool(res.success),
+        "progress": int(res.progress),
+        "reason": res.reason if res.success is False else ("solved" if path_ok else "path_check"),
+        "planning_time": round(float(res.planning_time), 3),
+        "model": str(model_yaml),
+        "scene": sc.name,
+        "robot": rob.name,
+        "seed": int(seed),
+        "time_limit": float(time_limit),
+        "order": list(res.order),
+        "failed_node": (
+            res.order[res.progress + 1]
+            if not res.success and res.progress + 1 < len(res.order)
+            else None
+        ),
+        "node_times": {k: round(v, 4) for k, v in sp.node_times.items()},
+        "sides": list(sp.mapping.sides),
+        "grasps": [
+            {"object": g.object, "side": g.side, "frame": g.frame, "pick": g.pick, "place": g.place}
+            for g in sp.mapping.grasps
+        ],
+        "attachments": [
+            {"object": x.object, "link": x.link, "start": x.start, "end": x.end}
+            for x in plan.attachments
+        ],
+        "samples": int(plan.n),
+        "constraint_stats": stats,
+        "relaxed_at_start": list(res.relaxed),
+        "path_check": {
+            **_check_dict(path_chk),
+            "tolerance": PATH_TOL,
+            "max_step_m": round(float(d.max()) if d.size else 0.0, 6),
+            "max_step_deg": round(math.degrees(float(a.max())) if a.size else 0.0, 6),
+            "collisions": len(collisions),
+            "first_collision": list(collisions[0]) if collisions else None,
+        },
+        "grasp_quality": quality,
+        "deferred": sp.mapping.deferred_summary(),
+    }
+    if do_replay:
+        grasped = {g.object for g in sp.mapping.grasps}
+        allowed = [(o, b) for o in grasped for b in sc.names if b != o] + [
+            (o, "floor") for o in grasped
+        ]
+        try:
+            with PhysicsWorld(sc, rob) as world:
+                rr = replay(world, plan, allowed_contacts=allowed)
+            rchk = check_constraints(rr, windows, builder, tol=REPLAY_TOL)
+            summary_doc["replay"] = {
+                "success": bool(rr.success),
+                "reason": rr.reason,
+                "max_tcp_error": round(float(rr.tcp_error.max()), 6),
+                "max_joint_error": round(float(rr.joint_error.max()), 6),
+                "contacts": len(rr.contacts),
+                "constraints": {**_check_dict(rchk), "tolerance": REPLAY_TOL},
+            }
+        except PbdError as exc:
+            summary_doc["replay"] = {"success": False, "reason": f"replay failed: {exc}"}
+    summary_doc["seconds"] = round(time.perf_counter() - t0, 3)
+    summary_doc["out"] = str(out_mcap)
+    _write_text(summary_path, yaml.safe_dump(summary_doc, sort_keys=False))
+    return summary_doc
+
+
+def one_line(s: dict[str, Any]) -> str:
+    """The one-line report of a summary."""
+    rp = s.get("replay", {})
+    if s["success"]:
+        return (
+            f"plan: solved in {s['planning_time']} s, {s['samples']} samples, replay "
+            f"{'ok' if rp.get('success') else 'failed: ' + str(rp.get('reason', 'skipped'))}, "
+            f"{s['deferred']['count']} constraints deferred -> {s['out']}"
+        )
+    if s["planned"]:
+        return f"plan: failed: path check: {s['path_check']['reason'] or 'collisions'}"
+    return (
+        f"plan: failed: {s['reason']} at node {s['failed_node']} ({s['progress'] + 2} of "
+        f"{len(s['order'])}) after {s['planning_time']} s"
+    )
+
+
+def add_plan_arguments(ap: argparse.ArgumentParser) -> None:
+    """The options of ``pbd plan`` and ``python -m stages.plan``."""
+    ap.add_argument("model", metavar="MODEL", help="strategy graph YAML")
+    ap.add_argument("--scene", required=True, help="scene name or scene YAML")
+    ap.add_argument("--robot", default="adero", help="robot name (default adero)")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--time-limit", type=float, default=30.0, help="planning limit, s")
+    ap.add_argument("--out", required=True, help="plan MCAP")
+    ap.add_argument("--summary", help="summary YAML (default summary.yaml next to --out)")
+    ap.add_argument("--nominal-scene", action="store_true", help="do not sample the scene")
+    ap.add_argument("--no-replay", action="store_true", help="skip the physics replay")
+
+
+def run_plan_args(args: argparse.Namespace) -> int:
+    """Run from parsed options; print one line; return the exit code."""
+    try:
+        s = plan_to_file(
+            args.model,
+            args.scene,
+            args.robot,
+            args.out,
+            seed=args.seed,
+            time_limit=args.time_limit,
+            sample_scene=not args.nominal_scene,
+            summary=args.summary,
+            do_replay=not args.no_replay,
+        )
+    except (PbdError, OSError, ValueError) as exc:
+        print(f"plan: failed: {exc}".replace("\n", " "), file=sys.stderr)
+        return 1
+    except Exception as exc:  # noqa: BLE001 - the CLI contract: one line, never a traceback
+        print(f"plan: failed: {type(exc).__name__}: {exc}".replace("\n", " "), file=sys.stderr)
+        return 1
+    line = one_line(s)
+    print(line, file=sys.stdout if s["success"] else sys.stderr)
+    return 0 if s["success"] else 1

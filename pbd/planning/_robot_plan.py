@@ -1,0 +1,509 @@
+"""Plan a strategy graph for a robot in a scene and check the plan (thesis §3.4, §5.2; DESIGN §6).
+
+:func:`plan_in_scene` is the work of the ``plan`` stage:
+
+1. :func:`~pbd.planning.map_to_robot` splits the model into planned and deferred constraints
+   and finds the grasps (Pick / Place goals).
+2. A :class:`FrameResolver` over the scene's frame tree and the robot base pose, a
+   :class:`~pbd.world.CollisionWorld` with the robot links and the scene instances, and a
+   :class:`GraphPlanner` over the arms whose hands the model constrains. Attached objects
+   follow their hand frame in the collision world (``CollisionWorld.attach``); contacts between
+   a grasping hand and its object, and between a grasped object and what it stands on at the
+   start (its support), are allowed.
+3. The path is timed (each segment at most ``joint_speed`` rad/s on its largest joint motion,
+   at least ``min_segment_time`` s), turned into a :class:`pbd.io.Plan` with the object poses,
+   the grasp :class:`~pbd.io.Attachment` intervals and the regions of the planned position
+   constraints, and densified to 1 cm / 1° (:func:`pbd.io.densify`).
+4. The constraints are re-checked on the dense plan (:func:`pbd.simulation.check_constraints`
+   on the planned states: node constraints at the time the node is reached, arc constraints
+   over the whole segment), collisions are re-checked at every dense sample, and the grasp
+   quality of every Pick goal is evaluated by closing the robot hand on the object
+   (:func:`robot_grasp_quality`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from pbd.constraints import PositionConstraint
+from pbd.graph import StrategyGraph
+from pbd.io import Attachment, Plan, PlanRegion, densify
+from pbd.planning._graph import GraphPlanner, PlanContext, PlanResult
+from pbd.planning._mapping import GraspEvent, RobotMapping, map_to_robot
+from pbd.planning._state import FrameResolver
+from pbd.spatial import invert_transform
+from pbd.world import CollisionWorld, Robot, Scene, close_hand, grasp_quality
+
+__all__ = [
+    "SceneCollision",
+    "ScenePlan",
+    "free_start",
+    "plan_in_scene",
+    "robot_grasp_quality",
+    "timed_path",
+]
+
+FINGERS = ("thumb", "index", "middle", "ring", "little")
+
+
+def _hand_links(robot: Robot, side: str) -> list[str]:
+    """Links of ``side``'s hand with geometry (wrist, palm and fingers)."""
+    keys = ("wrist", "palm", *FINGERS)
+    return [
+        ln
+        for ln in robot.link_names
+        if ln.startswith(f"{side}_") and robot.link_shapes.get(ln) and any(k in ln for k in keys)
+    ]
+
+
+class SceneCollision:
+    """Collision checks of robot configurations in a scene with grasped objects.
+
+    Parameters
+    ----------
+    robot : Robot
+    scene : Scene
+    resolver : FrameResolver
+        The base resolver (robot link poses).
+    grasps : sequence of GraspEvent
+        Hands and objects that touch by design.
+    support_margin : float
+        Instances closer than this to a grasped object at the start are its support (their
+        contacts with it are allowed), m.
+    """
+
+    def __init__(
+        self,
+        robot: Robot,
+        scene: Scene,
+        resolver: FrameResolver,
+        grasps: Sequence[GraspEvent] = (),
+        support_margin: float = 0.005,
+    ):
+        self.robot = robot
+        self.resolver = resolver
+        self.links = [n for n, s in robot.link_shapes.items() if s]
+        self.world = CollisionWorld()
+        self.world.add_robot({n: robot.link_shapes[n] for n in self.links}, robot.adjacent_pairs)
+        self.rest = scene.object_poses()
+        models = scene.models
+        self.instances = [i for i in scene.names if models[i].shapes]
+        for inst in self.instances:
+            self.world.add_body(inst, models[inst].shapes, self.rest[inst], group="scene")
+        self.world.allow(
+            [(a, b) for k, a in enumerate(self.instances) for b in self.instances[k + 1 :]]
+        )
+        allowed = []
+        self.hand_pairs: dict[str, list[tuple[str, str]]] = {}
+        for g in grasps:
+            if g.object not in self.world:
+                continue
+            self.hand_pairs.setdefault(g.object, []).extend(
+                (g.object, ln) for ln in _hand_links(robot, g.side)
+            )
+            allowed += [
+                (g.object, o)
+                for o in self.instances
+                if o != g.object and self.world.distance(g.object, o).distance < support_margin
+            ]
+        self.world.allow(allowed)
+        self.frame_links = {f.name: (f.link, f.T_link_frame) for f in robot.frames.values()}
+        self._ctx: PlanContext | None = None
+
+    def _configure(self, ctx: PlanContext) -> None:
+        if ctx is self._ctx:
+            return
+        self._touch(ctx.touching)
+        for obj in list(self.world.attached()):
+            self.world.detach(obj)
+        poses = {i: ctx.object_poses.get(i, self.rest[i]) for i in self.instances}
+        self.world.set_poses(poses)
+        for inst, (frame, T_frame_inst) in ctx.attachments.items():
+            if inst not in self.world:
+                continue
+            link, T_link_frame = self._body_of(frame)
+            self.world.attach(inst, link, T_link_frame @ T_frame_inst)
+        self._ctx = ctx
+
+    def _touch(self, objects: frozenset[str] | set[str]) -> None:
+        """Allow hand contacts with ``objects`` only (grasps in progress)."""
+        for obj, pairs in self.hand_pairs.items():
+            if obj in objects:
+                self.world.allow(pairs)
+            else:
+                self.world.disallow(pairs)
+
+    def _body_of(self, frame: str) -> tuple[str, NDArray[np.float64]]:
+        """The collision body a robot frame is rigid with and ``T_body_frame``: the frame's
+        link or its nearest ancestor with geometry (the palm link has none)."""
+        link, T = self.frame_links.get(frame, (frame, np.eye(4)))
+        body = link
+        while body not in self.world and self.robot.link_parents.get(body):
+            body = self.robot.link_parents[body]
+        if body == link:
+            return body, T
+        q = self.robot.home[None]
+        P = self.resolver.poses([body, link], q)[0]
+        return body, invert_transform(P[0]) @ P[1] @ T
+
+    def plan_collisions(
+        self, plan: Plan, touch_from: Mapping[str, float] | None = None
+    ) -> list[tuple[float, str, str]]:
+        """Unexpected contacts ``(time, body, body)`` at every sample of ``plan`` (objects at
+        the plan's poses; supports allowed, hand contacts with an object from
+        ``touch_from[object]`` s on)."""
+        for obj in list(self.world.attached()):
+            self.world.detach(obj)
+        self._ctx = None
+        touch_from = dict(touch_from or {})
+        P = self.resolver.poses(self.links, plan.positions)
+        out = []
+        for i, t in enumerate(plan.times.tolist()):
+            self._touch({o for o, t0 in touch_from.items() if t >= t0 - 1e-9})
+            poses = {n: P[i, k] for k, n in enumerate(self.links)}
+            poses |= {o: T[i] for o, T in plan.object_poses.items() if o in self.world}
+            self.world.set_poses(poses)
+            out += [(t, a, b) for a, b in self.world.colliding_pairs()]
+        return out
+
+    def checker(self, ctx: PlanContext):  # noqa: ANN201 - a closure q -> bool
+        """``q (dof,) -> bool``: collision-free with the attachments and poses of ``ctx``."""
+
+        def free(q: NDArray[np.float64]) -> bool:
+            self._configure(ctx)
+            P = self.resolver.poses(self.links, np.asarray(q, dtype=np.float64)[None])[0]
+            self.world.set_poses({n: P[k] for k, n in enumerate(self.links)})
+            return not self.world.in_collision()
+
+        return free
+
+
+def free_start(
+    robot: Robot,
+    q_home: NDArray[np.float64],
+    free,  # noqa: ANN001 - q -> bool
+    seed: int = 0,
+    samples: int = 100,
+    scales: Sequence[float] = (0.3, 0.6, 1.0),
+) -> NDArray[np.float64]:
+    """``q_home`` if collision-free, else the closest collision-free random perturbation of the
+    arm joints (Gaussian, growing ``scales`` rad; ``samples`` per scale). The adero home pose
+    reaches into the table of the tabletop scenes. Returns ``q_home`` when nothing is free
+    (the planner then reports ``invalid_start``)."""
+    if free(q_home):
+        return q_home
+    rng = np.random.default_rng(seed)
+    arms = np.unique(np.concatenate([np.asarray(v, dtype=np.intp) for v in robot.arms.values()]))
+    for sc in scales:
+        Q = np.repeat(q_home[None], samples, axis=0)
+        Q[:, arms] += rng.normal(0.0, sc, (samples, arms.size))
+        Q = np.clip(Q, robot.lower, robot.upper)
+        d = np.linalg.norm(Q - q_home, axis=1)
+        for i in np.argsort(d):
+            if free(Q[i]):
+                return Q[i]
+    return q_home
+
+
+def timed_path(
+    segments: Sequence[NDArray[np.float64]],
+    joint_speed: float = 0.5,
+    min_segment_time: float = 0.5,
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.intp]]:
+    """Concatenate segment paths and time them.
+
+    Returns ``(times (n,), Q (n, dof), ends (s,))``: ``ends[k]`` is the sample index at which
+    segment ``k`` ends. Samples within a segment are spaced by their largest joint step; a
+    segment lasts ``max(min_segment_time, length / joint_speed)`` s (single-sample segments
+    get ``min_segment_time`` of standing still).
+    """
+    times: list[NDArray[np.float64]] = []
+    Qs: list[NDArray[np.float64]] = []
+    ends = []
+    t = 0.0
+    n = 0
+    for k, P in enumerate(segments):
+        P = np.asarray(P, dtype=np.float64)
+        if k > 0:
+            P = np.concatenate([Qs[-1][-1:], P])  # the segment starts where the last ended
+        steps = np.max(np.abs(np.diff(P, axis=0)), axis=1) if len(P) > 1 else np.zeros(0)
+        length = float(steps.sum())
+        dur = max(min_segment_time, length / joint_speed)
+        if length > 0:
+            frac = np.concatenate([[0.0], np.cumsum(steps) / length])
+        else:
+            frac = np.linspace(0.0, 1.0, len(P)) if len(P) > 1 else np.zeros(1)
+        if k == 0:
+            ts = t + frac * dur
+        else:
+            # The shared first sample is dropped; a standing segment keeps one end sample.
+            if len(P) == 1:
+                P = np.concatenate([P, P])
+                frac = np.array([0.0, 1.0])
+            ts = t + frac[1:] * dur
+            P = P[1:]
+        if k == 0 and len(P) == 1:
+            ts = np.array([t])
+        # Keep times strictly increasing (zero-length steps inside a segment).
+        times.append(ts)
+        Qs.append(P)
+        n += len(P)
+        ends.append(n - 1)
+        t = float(ts[-1])
+    T = np.concatenate(times)
+    Q = np.concatenate(Qs)
+    keep = np.concatenate([[True], np.diff(T) > 1e-9])
+    idx = np.cumsum(keep) - 1
+    return T[keep], Q[keep], idx[np.asarray(ends)].astype(np.intp)
+
+
+@dataclass(frozen=True, eq=False)
+class ScenePlan:
+    """Outcome of :func:`plan_in_scene`.
+
+    Attributes
+    ----------
+    result : PlanResult
+    mapping : RobotMapping
+    plan : Plan
+        The dense plan up to the last reached node (the start alone if none was reached).
+    node_times : mapping str -> float
+        Plan time at which each reached node is reached, s.
+    segment_windows : tuple of (str, (float, float))
+        Arc id (``a->b``) and its time window.
+    start_poses : mapping str -> ndarray (4, 4)
+        Frozen start frames.
+    grasp_qualities : mapping str -> float
+        Grasp-quality constraint id -> ε of the robot hand closed on the object at the Pick goal.
+    resolver : FrameResolver
+    collision : SceneCollision
+    touch_from : mapping str -> float
+        Grasped object -> time from which the hand may touch it (start of the approach into
+        the Pick node), s.
+    """
+
+    result: PlanResult
+    mapping: RobotMapping
+    plan: Plan
+    node_times: Mapping[str, float] = field(default_factory=dict)
+    segment_windows: tuple[tuple[str, tuple[float, float]], ...] = ()
+    start_poses: Mapping[str, NDArray[np.float64]] = field(default_factory=dict)
+    grasp_qualities: Mapping[str, float] = field(default_factory=dict)
+    resolver: FrameResolver | None = None
+    collision: SceneCollision | None = None
+    touch_from: Mapping[str, float] = field(default_factory=dict)
+
+
+def robot_grasp_quality(
+    robot: Robot,
+    scene_collision: SceneCollision,
+    q: NDArray[np.float64],
+    grasp: GraspEvent,
+    object_pose: NDArray[np.float64],
+    com: NDArray[np.float64],
+) -> tuple[float, NDArray[np.float64]]:
+    """ε of the robot hand of ``grasp.side`` closed on ``grasp.object`` at configuration ``q``.
+
+    The hand closes from ``q`` towards the joint upper limits (flexion) finger by finger until
+    each finger touches (:func:`pbd.world.close_hand`); ε is the Ferrari–Canny measure of the
+    contacts (:func:`pbd.world.grasp_quality`, §5.2.1). Returns ``(epsilon, q_closed (dof,))``.
+    """
+    hand = np.array(robot.hands[grasp.side], dtype=np.intp)
+    names = [robot.joint_names[i] for i in hand]
+    fingers = {
+        f: [int(i) for i, nm in zip(hand, names, strict=True) if f"_{f}_" in nm] for f in FINGERS
+    }
+    fingers = {f: j for f, j in fingers.items() if j}
+    links = _hand_links(robot, grasp.side)
+    hand_links = {f: [ln for ln in links if f"_{f}_" in ln] for f in fingers}
+    world = CollisionWorld()
+    world.add_body(grasp.object, scene_collision.world.shapes(grasp.object), object_pose)
+    for ln in links:
+        world.add_body(ln, robot.link_shapes[ln])
+    resolver = scene_collision.resolver
+    palm = [ln for ln in links if not any(ln in v for v in hand_links.values())]
+
+    def fk(qq: NDArray[np.float64]) -> dict[str, NDArray[np.float64]]:
+        P = resolver.poses(links, qq[None])[0]
+        return {ln: P[k] for k, ln in enumerate(links)}
+
+    q_closed = q.copy()
+    # Close the flexion joints; abduction (the first joint of a finger) stays.
+    for js in fingers.values():
+        for j in js[1:] if len(js) > 1 else js:
+            q_closed[j] = robot.upper[j]
+    res = close_hand(
+        fk,
+        q,
+        q_closed,
+        world,
+        hand_links,
+        grasp.object,
+        finger_joints=fingers,
+        palm_links=palm,
+        steps=16,
+    )
+    eps = grasp_quality(res.contacts, com, object_name=grasp.object) if res.contacts else 0.0
+    return float(eps), res.q
+
+
+def plan_in_scene(
+    graph: StrategyGraph,
+    scene: Scene,
+    robot: Robot,
+    *,
+    seed: int = 0,
+    time_limit: float = 30.0,
+    goal_time: float = 2.0,
+    segment_time: float = 10.0,
+    max_goals: int = 20,
+    backend: str = "cbirrt",
+    joint_speed: float = 0.5,
+    goal_rounds: int = 3,
+) -> ScenePlan:
+    """Plan ``graph`` for ``robot`` in ``scene`` (module docstring); failures are results.
+
+    Parameters
+    ----------
+    graph : StrategyGraph
+    scene : Scene
+        Already sampled (the poses to plan in).
+    robot : Robot
+    seed : int
+    time_limit : float
+        Overall planning limit, s (thesis: 30 s).
+    goal_time, segment_time, max_goals
+        Goal-sampling and segment budgets (:class:`GraphPlanner`).
+    backend : {"cbirrt", "ompl"}
+    joint_speed : float
+        Largest joint speed of the timed plan, rad/s.
+    goal_rounds : int
+        Goal-sampling rounds at a node with an empty goal set before backtracking.
+    """
+    mapping = map_to_robot(graph, robot)
+    kin = robot.kinematics()
+    resolver = FrameResolver(kin, scene.frame_tree(), T_w_root=scene.robot.T_world_base)
+    sides = mapping.sides or tuple(robot.arms)[:1]
+    coll = SceneCollision(robot, scene, resolver, mapping.grasps)
+    q_start = robot.home.copy()
+    jidx = {j: i for i, j in enumerate(robot.joint_names)}
+    for j, v in scene.robot.configuration.items():
+        if j in jidx:
+            q_start[jidx[j]] = v
+    q_start = free_start(robot, q_start, coll.checker(PlanContext(resolver, {}, {})), seed)
+    planner = GraphPlanner(
+        resolver,
+        robot.joint_names,
+        list(sides),
+        [robot.arm_tips[s] for s in sides],
+        robot.lower,
+        robot.upper,
+        backend=backend,
+        max_goals=max_goals,
+        goal_time=goal_time,
+        segment_time=segment_time,
+        time_limit=time_limit,
+        grasps=mapping.grasps,
+        start_frames=mapping.start_frames,
+        collision_factory=coll.checker,
+        goal_rounds=goal_rounds,
+        tol=1e-4,
+    )
+    res = planner.plan(mapping.graph, q_start, rng=seed)
+    paths = [sg.path for sg in res.segments] or [q_start[None]]
+    times, Q, ends = timed_path(paths, joint_speed)
+    node_times = {sg.to_node: float(times[e]) for sg, e in zip(res.segments, ends, strict=False)}
+    windows = tuple(
+        (f"{s.from_node}->{s.to_node}", (node_times[s.from_node], node_times[s.to_node]))
+        for s in res.segments
+        if s.from_node is not None
+    )
+    # Object poses: at rest, or following their hand frame while attached.
+    rest = scene.object_poses()
+    attachments = []
+    obj_poses = {o: np.repeat(T[None], times.size, axis=0) for o, T in rest.items()}
+    for g in mapping.grasps:
+        if g.pick not in node_times or g.object not in rest:
+            continue
+        t0 = node_times[g.pick]
+        t1 = node_times.get(g.place, float(times[-1])) if g.place else float(times[-1])
+        i0 = int(np.searchsorted(times, t0))
+        i1 = int(np.searchsorted(times, t1))
+        F = resolver.poses([g.frame], Q)[:, 0]
+        T_f_o = invert_transform(F[i0]) @ obj_poses[g.object][i0]
+        obj_poses[g.object][i0 : i1 + 1] = F[i0 : i1 + 1] @ T_f_o
+        obj_poses[g.object][i1 + 1 :] = obj_poses[g.object][i1]
+        attachments.append(Attachment(g.object, g.frame, t0, t1))
+    # Regions of the planned position constraints with fixed reference frames.
+    regions = []
+    windows_of = {nid: (t, t) for nid, t in node_times.items()} | dict(windows)
+    for owner, cs in [(n.id, n.constraints) for n in mapping.graph.nodes] + [
+        (a.id, a.constraints) for a in mapping.graph.arcs
+    ]:
+        if owner not in windows_of:
+            continue
+        for c in cs:
+            if not (isinstance(c, PositionConstraint) and c.active):
+                continue
+            e2, e3 = c.frames[1], c.frames[2]
+            if any(f.startswith("start@") or resolver.depends_on_q(f) for f in (e2, e3)):
+                continue
+            if any(f.split("/", 1)[0] in {a.object for a in attachments} for f in (e2, e3)):
+                continue
+            P = resolver.poses([e2, e3], Q[:1])[0]
+            regions.append(PlanRegion.for_constraint(c, P[0], P[1], windows_of[owner]))
+    plan = Plan(
+        times=times,
+        joint_names=robot.joint_names,
+        positions=Q,
+        object_poses=obj_poses,
+        attachments=tuple(attachments),
+        regions=tuple(regions),
+        metadata={},
+        T_world_base=scene.robot.T_world_base,
+    )
+    plan = densify(plan, kin)
+    node_times_d = dict(node_times)
+    starts = {}
+    for sid, (nid, of) in mapping.start_frames.items():
+        if nid in node_times_d:
+            i = int(np.argmin(np.abs(plan.times - node_times_d[nid])))
+            starts[sid] = _frame_pose(resolver, scene, plan, of, i)
+    qualities = {}
+    for g in mapping.grasps:
+        if g.pick not in node_times_d or g.object not in coll.world:
+            continue
+        i = int(np.argmin(np.abs(plan.times - node_times_d[g.pick])))
+        com_f = f"{g.object}/com"
+        T_obj = plan.object_poses[g.object][i]
+        # The centre of mass frame if the object model has one, else the instance origin.
+        has_com = com_f in scene.frame_tree().frame_ids
+        com = _frame_pose(resolver, scene, plan, com_f, i)[:3, 3] if has_com else T_obj[:3, 3]
+        eps, _ = robot_grasp_quality(robot, coll, plan.positions[i], g, T_obj, com)
+        qualities[g.quality.id] = eps
+    prev = {b: a for a, b in zip(res.order, res.order[1:], strict=False)}
+    touch = {
+        g.object: node_times_d.get(prev.get(g.pick, g.pick), 0.0)
+        for g in mapping.grasps
+        if g.pick in node_times_d
+    }
+    return ScenePlan(
+        res, mapping, plan, node_times_d, windows, starts, qualities, resolver, coll, touch
+    )
+
+
+def _frame_pose(
+    resolver: FrameResolver, scene: Scene, plan: Plan, frame: str, i: int
+) -> NDArray[np.float64]:
+    """World pose of a robot or scene frame at plan sample ``i`` (objects where the plan has
+    them)."""
+    if resolver.depends_on_q(frame) and frame in resolver.kin.frame_names:
+        return resolver.poses([frame], plan.positions[i : i + 1])[0, 0]
+    if frame == "world":
+        return np.eye(4)
+    objects = {o: T[i] for o, T in plan.object_poses.items()}
+    return scene.frame_tree().world_poses(frame, objects)[0]

@@ -1,0 +1,45 @@
+# Stage plan (DESIGN.md §4.5, §6; thesis §3.4, §5.2): the preliminary model of a task planned
+# for the task's robot in a fresh sample of the task's scene -> results/<task>/plan/plan.mcap
+# and summary.yaml (success, progress, reason, planning time, per-constraint statistics,
+# path re-check, physics replay, deferred constraints). The stage exits 1 when planning fails.
+# rule plan_frames renders key frames of the plan with `pbd render-plan`.
+# task_file() comes from workflows/common.smk, rules.deduce from workflows/deduce.smk.
+
+
+def _task_attr(task, attr):
+    return getattr(load_task(task_file(task)), attr)
+
+
+rule plan:
+    input:
+        model=rules.deduce.output,
+        task=lambda wc: task_file(wc.task),
+    output:
+        mcap="results/{task}/plan/plan.mcap",
+        summary="results/{task}/plan/summary.yaml",
+    params:
+        scene=lambda wc: _task_attr(wc.task, "scene"),
+        robot=lambda wc: _task_attr(wc.task, "robot"),
+        seed=config.get("plan_seed", 0),
+        time_limit=config.get("plan_time_limit", 30),
+    log:
+        "results/{task}/logs/plan.log",
+    conda:
+        "envs/pbd.yaml"
+    shell:
+        "python -m stages.plan {input.model} --scene {params.scene} --robot {params.robot} "
+        "--seed {params.seed} --time-limit {params.time_limit} --out {output.mcap} "
+        "--summary {output.summary} > {log} 2>&1"
+
+
+rule plan_frames:
+    input:
+        rules.plan.output.mcap,
+    output:
+        directory("results/{task}/plan/frames"),
+    log:
+        "results/{task}/logs/plan_frames.log",
+    conda:
+        "envs/pbd.yaml"
+    shell:
+        "pbd render-plan {input} --out {output} --regions > {log} 2>&1"
