@@ -8,6 +8,11 @@ def task_file(task):
     return f"workflows/tasks/{task}.yaml"
 
 
+def task_attr(task, attr):
+    """An attribute of a task's task file (``scene``, ``robot``, ...)."""
+    return getattr(load_task(task_file(task)), attr)
+
+
 def demo_ids(task, set_name):
     """Demo ids (``demo_000``...) of a task's demonstration set, from its task file."""
     return load_task(task_file(task)).demo_ids(set_name)

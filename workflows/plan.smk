@@ -3,11 +3,7 @@
 # and summary.yaml (success, progress, reason, planning time, per-constraint statistics,
 # path re-check, physics replay, deferred constraints). The stage exits 1 when planning fails.
 # rule plan_frames renders key frames of the plan with `pbd render-plan`.
-# task_file() comes from workflows/common.smk, rules.deduce from workflows/deduce.smk.
-
-
-def _task_attr(task, attr):
-    return getattr(load_task(task_file(task)), attr)
+# task_file() and task_attr() come from workflows/common.smk, rules.deduce from workflows/deduce.smk.
 
 
 rule plan:
@@ -17,15 +13,15 @@ rule plan:
     output:
         mcap="results/{task}/plan/plan.mcap",
         summary="results/{task}/plan/summary.yaml",
-    params:
-        scene=lambda wc: _task_attr(wc.task, "scene"),
-        robot=lambda wc: _task_attr(wc.task, "robot"),
-        seed=config.get("plan_seed", 0),
-        time_limit=config.get("plan_time_limit", 30),
     log:
         "results/{task}/logs/plan.log",
     conda:
         "envs/pbd.yaml"
+    params:
+        scene=lambda wc: task_attr(wc.task, "scene"),
+        robot=lambda wc: task_attr(wc.task, "robot"),
+        seed=config.get("plan_seed", 0),
+        time_limit=config.get("plan_time_limit", 30),
     shell:
         "python -m stages.plan {input.model} --scene {params.scene} --robot {params.robot} "
         "--seed {params.seed} --time-limit {params.time_limit} --out {output.mcap} "
