@@ -191,7 +191,7 @@ def canonical_rotvec(R: NDArray[np.float64]) -> NDArray[np.float64]:
 def pca_frames(P: NDArray[np.float64]) -> list[NDArray[np.float64]]:
     """Rotation matrices whose z axis is each principal axis of ``P`` in turn (right-handed)."""
     Q = P - P.mean(axis=0)
-    _, _, Vt = np.linalg.svd(Q, full_matrices=True)
+    _, _, Vt = np.linalg.svd(Q, full_matrices=Q.shape[0] < Q.shape[1])  # no n x n U
     axes = Vt  # rows: principal directions, largest variance first
     out = []
     for i in range(3):

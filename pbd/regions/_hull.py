@@ -140,7 +140,7 @@ class ConvexHull(Region):
         self._table: tuple[NDArray, NDArray] | None = None  # Delaunay cache for sampling
         self._mu = P.mean(axis=0)
         Q = P - self._mu
-        _, s, Vt = np.linalg.svd(Q, full_matrices=True)
+        _, s, Vt = np.linalg.svd(Q, full_matrices=Q.shape[0] < Q.shape[1])  # no n x n U
         smax = float(s[0]) if s.size else 0.0
         r = int(np.sum(s > _RANK_RTOL * max(smax, 1e-300))) if smax > 0 else 0
         self._frame = Vt  # rows: principal directions of the points
