@@ -3,14 +3,19 @@
 Usage::
 
     python benchmarks/planning.py [--out benchmarks/out/planning.csv] [--seeds 20]
-                                  [--time-limit 30] [--problems sphere torus arm
+                                  [--graph-seeds N] [--time-limit 30]
+                                  [--runs-out benchmarks/out/planning_runs.csv]
+                                  [--problems sphere torus arm
                                    grasp_fixture pour_fixture grasp_pringles pour_in]
 
-Rows: ``problem, backend, runs, successes, success_rate, median_s, mean_s, std_s`` (planning
-time over successful runs, including smoothing/simplification and densification to the problem's
-resolution), and one row ``check_170, compiled, ...`` with the median microseconds of checking
-one configuration against a 170-constraint set (FK included) in ``median_s`` column units of
-µs (backend ``compiled_us``; the reference per-constraint evaluation is ``reference_us``).
+Rows: ``problem, backend, seeds, time_limit_s, runs, successes, success_rate, median_s, mean_s,
+std_s, failures`` (planning time over successful runs, including smoothing/simplification and
+densification to the problem's resolution; ``failures`` counts the failed runs by reason, e.g.
+``timeout=2;empty_goal_set=1``: a planner failure, or an exception ``error:<Type>``, is a result
+of its run, never an abort of the benchmark), and rows ``check_170, compiled_us, ...`` with the
+microseconds of checking one configuration against a 170-constraint set (FK included) in the
+time columns (the reference per-constraint evaluation is ``reference_us``). ``--runs-out`` gets
+one row per run: ``problem, backend, seed, success, reason, planning_time_s``.
 
 Strategy-graph rows (DESIGN §6, thesis §5.2): ``grasp_fixture`` (the hand-written robot grasp
 of :func:`pbd.planning.pringles_grasp_graph` in ``grasp_pringles``), ``pour_fixture``
@@ -19,12 +24,15 @@ of :func:`pbd.planning.pringles_grasp_graph` in ``grasp_pringles``), ``pour_fixt
 task with a task file may be named; skipped when the model does not exist), planned for the
 task's robot by :func:`pbd.planning.plan_in_scene`
 in a fresh scene sample per seed (``Scene.sample(default_rng(seed))``) with the overall time
-limit; backend ``graph_cbirrt``, a run succeeds when every node is reached. Times include goal
-sampling, all segments, backtracking and densification.
+limit; backends ``graph_cbirrt`` and ``graph_ompl`` (``plan_in_scene(backend=...)``: OMPL plans
+the constrained segments, unconstrained ones stay with CBiRRT), a run succeeds when every node is
+reached. Times include goal sampling, all segments, backtracking and densification.
 
-Seeds: CBiRRT takes the seed per run; OMPL's generator is seeded once per process (see
-``pbd.planning._ompl``), so its runs differ but are not reproducible one by one. Absolute times
-are machine dependent: compare the backends on the same machine.
+Seeds: both backends run on the same problems with the same seeds ``0 .. seeds-1``; each run
+builds its problem afresh (so a problem's own projection generator starts from its seed) and
+OMPL is re-seeded per solve (``pbd.planning._ompl``), so every run is reproducible by its seed
+unless it stops at the time limit. Absolute times are machine dependent: compare the backends on
+the same machine.
 """
 
 from __future__ import annotations
@@ -35,6 +43,9 @@ import os
 import sys
 import tempfile
 import time
+from collections import Counter
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -53,7 +64,20 @@ from pbd.planning import (
 )
 from pbd.world import load_robot
 
-FIELDS = ("problem", "backend", "runs", "successes", "success_rate", "median_s", "mean_s", "std_s")
+FIELDS = (
+    "problem",
+    "backend",
+    "seeds",
+    "time_limit_s",
+    "runs",
+    "successes",
+    "success_rate",
+    "median_s",
+    "mean_s",
+    "std_s",
+    "failures",
+)
+RUN_FIELDS = ("problem", "backend", "seed", "success", "reason", "planning_time_s")
 
 # Per-problem planner settings, the same for every seed.
 SETTINGS = {
@@ -65,6 +89,50 @@ SETTINGS = {
 
 GRAPHS = ("grasp_fixture", "pour_fixture", "grasp_pringles", "pour_in")
 FIXTURES = Path(__file__).resolve().parents[1] / "tests" / "fixtures"
+
+
+@dataclass(frozen=True)
+class Run:
+    """One planning run: its seed, outcome, failure reason and planning time (s)."""
+
+    problem: str
+    backend: str
+    seed: int
+    success: bool
+    reason: str
+    planning_time: float
+
+
+def _guarded(problem: str, backend: str, seed: int, fn: Callable[[], tuple[bool, str, float]]):
+    """Run ``fn`` -> (success, reason, time); an exception is a failed run, not an abort."""
+    t0 = time.perf_counter()
+    try:
+        ok, reason, t = fn()
+    except Exception as exc:  # noqa: BLE001 - a benchmark reports failures, it does not stop
+        ok, reason, t = False, f"error:{type(exc).__name__}", time.perf_counter() - t0
+        print(f"{problem}/{backend} seed {seed}: {type(exc).__name__}: {exc}", file=sys.stderr)
+    return Run(problem, backend, seed, bool(ok), "solved" if ok else reason, float(t))
+
+
+def summarize(runs: list[Run], time_limit: float) -> dict:
+    """One CSV row from the runs of one (problem, backend)."""
+    times = np.array([r.planning_time for r in runs if r.success])
+    t = times if times.size else np.array([np.nan])
+    fails = Counter(r.reason for r in runs if not r.success)
+    ok = int(sum(r.success for r in runs))
+    return {
+        "problem": runs[0].problem,
+        "backend": runs[0].backend,
+        "seeds": f"0-{len(runs) - 1}",
+        "time_limit_s": time_limit,
+        "runs": len(runs),
+        "successes": ok,
+        "success_rate": ok / len(runs),
+        "median_s": float(np.median(t)),
+        "mean_s": float(np.mean(t)),
+        "std_s": float(np.std(t)),
+        "failures": ";".join(f"{k}={v}" for k, v in sorted(fails.items())),
+    }
 
 
 def _graph_case(name: str):
@@ -86,8 +154,8 @@ def _graph_case(name: str):
     return load_graph(model), load_scene(scene_path(task.scene)), task.robot
 
 
-def bench_graphs(name: str, seeds: int, time_limit: float) -> list[dict]:
-    """Success rate and planning time of a strategy graph over sampled scenes."""
+def bench_graphs(name: str, seeds: int, time_limit: float) -> list[list[Run]]:
+    """Runs of a strategy graph over sampled scenes, per backend (same scenes and seeds)."""
     from pbd.planning import plan_in_scene
 
     case = _graph_case(name)
@@ -96,26 +164,21 @@ def bench_graphs(name: str, seeds: int, time_limit: float) -> list[dict]:
         return []
     graph, scene, robot_name = case
     robot = load_robot(robot_name)
-    times, ok = [], 0
-    for seed in range(seeds):
-        sc = scene.sample(np.random.default_rng(seed))
-        res = plan_in_scene(graph, sc, robot, seed=seed, time_limit=time_limit).result
-        if res.success:
-            ok += 1
-            times.append(res.planning_time)
-    t = np.array(times) if times else np.array([np.nan])
-    return [
-        {
-            "problem": name,
-            "backend": "graph_cbirrt",
-            "runs": seeds,
-            "successes": ok,
-            "success_rate": ok / seeds,
-            "median_s": float(np.median(t)),
-            "mean_s": float(np.mean(t)),
-            "std_s": float(np.std(t)),
-        }
-    ]
+    out = []
+    for backend in ("cbirrt", "ompl"):
+        runs = []
+        for seed in range(seeds):
+
+            def one(seed: int = seed, backend: str = backend) -> tuple[bool, str, float]:
+                sc = scene.sample(np.random.default_rng(seed))
+                res = plan_in_scene(
+                    graph, sc, robot, seed=seed, time_limit=time_limit, backend=backend
+                ).result
+                return res.success, res.reason, res.planning_time
+
+            runs.append(_guarded(name, f"graph_{backend}", seed, one))
+        out.append(runs)
+    return out
 
 
 def _problem(name: str):
@@ -126,35 +189,26 @@ def _problem(name: str):
     return arm_height_problem().problem
 
 
-def bench_planners(name: str, seeds: int, time_limit: float) -> list[dict]:
-    """Success rate and planning-time statistics of both backends on one problem."""
-    problem = _problem(name)
+def bench_planners(name: str, seeds: int, time_limit: float) -> list[list[Run]]:
+    """Runs of both backends on one problem, per backend (same problem and seeds)."""
     cfg = SETTINGS[name]
-    rows = []
+    out = []
     for backend in ("cbirrt", "ompl"):
-        times, ok = [], 0
+        runs = []
         for seed in range(seeds):
-            if backend == "cbirrt":
-                res = CBiRRT(problem, epsilon=cfg["epsilon"]).solve(time_limit, rng=seed)
-            else:
-                res = solve_ompl(problem, time_limit, seed=seed, **cfg["ompl"])
-            if res.success:
-                ok += 1
-                times.append(res.planning_time)
-        t = np.array(times) if times else np.array([np.nan])
-        rows.append(
-            {
-                "problem": name,
-                "backend": backend,
-                "runs": seeds,
-                "successes": ok,
-                "success_rate": ok / seeds,
-                "median_s": float(np.median(t)),
-                "mean_s": float(np.mean(t)),
-                "std_s": float(np.std(t)),
-            }
-        )
-    return rows
+
+            def one(seed: int = seed, backend: str = backend) -> tuple[bool, str, float]:
+                # A fresh problem per run: its projection's generator starts from its seed.
+                problem = _problem(name)
+                if backend == "cbirrt":
+                    res = CBiRRT(problem, epsilon=cfg["epsilon"]).solve(time_limit, rng=seed)
+                else:
+                    res = solve_ompl(problem, time_limit, seed=seed, **cfg["ompl"])
+                return res.success, res.reason, res.planning_time
+
+            runs.append(_guarded(name, backend, seed, one))
+        out.append(runs)
+    return out
 
 
 def bench_check(m: int = 170, reps: int = 500, seed: int = 0) -> list[dict]:
@@ -182,50 +236,87 @@ def bench_check(m: int = 170, reps: int = 500, seed: int = 0) -> list[dict]:
             {
                 "problem": f"check_{m}",
                 "backend": backend,
+                "seeds": str(seed),
+                "time_limit_s": "",
                 "runs": n,
                 "successes": n,
                 "success_rate": 1.0,
                 "median_s": float(np.median(t)),
                 "mean_s": float(np.mean(t)),
                 "std_s": float(np.std(t)),
+                "failures": "",
             }
         )
     return out
 
 
-def _write_csv(path: Path, rows: list[dict]) -> None:
+def _write_csv(path: Path, rows: list[dict], fields: tuple[str, ...] = FIELDS) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
-    with os.fdopen(fd, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=FIELDS)
-        w.writeheader()
-        w.writerows(rows)
-    os.replace(tmp, path)
+    try:
+        with os.fdopen(fd, "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=fields)
+            w.writeheader()
+            w.writerows(rows)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
 
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path, default=Path("benchmarks/out/planning.csv"))
+    ap.add_argument("--runs-out", type=Path, default=Path("benchmarks/out/planning_runs.csv"))
     ap.add_argument("--seeds", type=int, default=20)
+    ap.add_argument("--graph-seeds", type=int, help="seeds of the strategy-graph rows")
     ap.add_argument("--time-limit", type=float, default=30.0)
     ap.add_argument("--problems", nargs="+", default=["sphere", "torus", "arm", *GRAPHS])
+    ap.add_argument("--no-check", action="store_true", help="skip the check_170 rows")
     args = ap.parse_args(argv)
-    rows = bench_check()
     for name in args.problems:
-        if name in GRAPHS or (Path("workflows/tasks") / f"{name}.yaml").exists():
-            rows += bench_graphs(name, args.seeds, args.time_limit)
-            continue
-        if name not in SETTINGS:
+        if not (
+            name in SETTINGS
+            or name in GRAPHS
+            or (Path("workflows/tasks") / f"{name}.yaml").exists()
+        ):
             known = ", ".join([*SETTINGS, *GRAPHS])
             print(f"unknown problem {name!r}; choose from {known}", file=sys.stderr)
             return 2
-        rows += bench_planners(name, args.seeds, args.time_limit)
+    rows = [] if args.no_check else bench_check()
+    all_runs: list[Run] = []
+    for name in args.problems:
+        if name in SETTINGS:
+            groups = bench_planners(name, args.seeds, args.time_limit)
+        else:
+            groups = bench_graphs(name, args.graph_seeds or args.seeds, args.time_limit)
+        for runs in groups:
+            rows.append(summarize(runs, args.time_limit))
+            all_runs += runs
     _write_csv(args.out, rows)
-    print(f"{'problem':<10} {'backend':<22} {'succ':>7} {'median':>10} {'mean':>10} {'std':>10}")
+    _write_csv(
+        args.runs_out,
+        [
+            {
+                "problem": r.problem,
+                "backend": r.backend,
+                "seed": r.seed,
+                "success": r.success,
+                "reason": r.reason,
+                "planning_time_s": round(r.planning_time, 4),
+            }
+            for r in all_runs
+        ],
+        RUN_FIELDS,
+    )
+    print(
+        f"{'problem':<14} {'backend':<22} {'succ':>7} {'median':>10} {'mean':>10} {'std':>10}"
+        "  failures"
+    )
     for r in rows:
         print(
-            f"{r['problem']:<10} {r['backend']:<22} {r['successes']:>3}/{r['runs']:<3} "
-            f"{r['median_s']:>10.4g} {r['mean_s']:>10.4g} {r['std_s']:>10.4g}"
+            f"{r['problem']:<14} {r['backend']:<22} {r['successes']:>3}/{r['runs']:<3} "
+            f"{r['median_s']:>10.4g} {r['mean_s']:>10.4g} {r['std_s']:>10.4g}  {r['failures']}"
         )
     return 0
 

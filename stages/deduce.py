@@ -14,7 +14,12 @@ Command line::
 
     python -m stages.deduce IN.mcap... --segmentation segmentation.yaml \\
         --contact-frames contact_frames.yaml --task workflows/tasks/<task>.yaml \\
-        --out models/<task>/preliminary.yaml [--jobs N]
+        --out models/<task>/preliminary.yaml [--summary summary.yaml] [--jobs N]
+
+The summary (``results/<task>/deduce/summary.yaml``) holds the counts by type and label beside
+the thesis's (Table 5.7, §5.5.2), the labels per arc and hand, and the result of re-checking
+every training demonstration against every learned constraint on its window
+(``training_violations``: must be 0).
 
 Errors print one line ``deduce: file: place: message`` and exit 1.
 """
@@ -33,11 +38,20 @@ from typing import Any
 
 import yaml
 
+from pbd._atomic import write_text_atomic
 from pbd._errors import PbdError
+from pbd.evaluation import THESIS_CONSTRAINT_COUNTS
 from pbd.graph import save_graph
 from pbd.io import read_derived
-from pbd.learning import deduce_with_report, load_contact_frame_specs, load_segmentation
+from pbd.learning import (
+    deduce_with_report,
+    load_contact_frame_specs,
+    load_segmentation,
+    prepare_demos,
+    training_violations,
+)
 from pbd.tasks import load_task
+from pbd.world import scene_path
 
 log = logging.getLogger("stages.deduce")
 
@@ -83,8 +97,10 @@ def run(
     task_file: str | os.PathLike[str],
     out_yaml: str | os.PathLike[str],
     *,
+    summary_yaml: str | os.PathLike[str] | None = None,
     n_jobs: int = 1,
     progress: bool = True,
+    check: bool = True,
 ) -> dict[str, Any]:
     """Deduce the preliminary model and write it.
 
@@ -100,16 +116,23 @@ def run(
         ``workflows/tasks/<task>.yaml``.
     out_yaml : path
         ``models/<task>/preliminary.yaml``; refused if it exists and was not written here.
+    summary_yaml : path, optional
+        Where to write the summary (YAML, atomically).
     n_jobs : int
         Worker processes for the region fits.
     progress : bool
         tqdm bars on stderr.
+    check : bool
+        Re-evaluate the model on the training demonstrations (:func:`training_violations`).
 
     Returns
     -------
     dict
         ``out``, ``nodes``, ``arcs``, ``constraints`` (total), ``counts`` by type,
-        ``counts_by_label``, ``labels`` per arc and hand, ``notes``, ``seconds``.
+        ``counts_by_label``, ``labels`` per arc and hand, ``thesis`` (the thesis's total for
+        the task, if it reports one), ``removed`` (trivial / equivalent candidates),
+        ``training_violations`` (count) and ``violations`` (the first 20), ``notes``,
+        ``seconds``.
     """
     t0 = time.perf_counter()
     check_overwrite(out_yaml)
@@ -133,17 +156,36 @@ def run(
     )
     Path(out_yaml).parent.mkdir(parents=True, exist_ok=True)
     save_graph(graph, out_yaml)
+    violations: list[str] = []
+    if check:
+        ds = prepare_demos(
+            demos,
+            seg,
+            cfs,
+            hands=task.hands,
+            params=dict(task.params.get("deduce", {}) or {}),
+            scene_path=str(scene_path(task.scene)),
+        )
+        violations = training_violations(graph, ds)
     summary = {
         "out": str(out_yaml),
+        "task": task.name,
         "nodes": len(graph.nodes),
         "arcs": len(graph.arcs),
         "constraints": sum(report.counts.values()),
+        "thesis": THESIS_CONSTRAINT_COUNTS.get(task.name),
         "counts": report.counts,
         "counts_by_label": report.counts_by_label,
         "labels": report.labels,
+        "removed": {"trivial": report.removed_trivial, "equivalent": report.removed_equivalent},
+        "training_violations": len(violations) if check else None,
+        "violations": violations[:20],
+        "demos": sorted(demos),
         "notes": list(report.notes),
         "seconds": round(time.perf_counter() - t0, 3),
     }
+    if summary_yaml is not None:
+        write_text_atomic(summary_yaml, yaml.safe_dump(summary, sort_keys=False))
     log.info("deduce: %s", summary)
     return summary
 
@@ -156,6 +198,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--contact-frames", metavar="contact_frames.yaml")
     ap.add_argument("--task", required=True, metavar="TASK.yaml")
     ap.add_argument("--out", required=True, metavar="OUT.yaml")
+    ap.add_argument("--summary", metavar="summary.yaml", help="write the summary here")
+    ap.add_argument("--no-check", action="store_true", help="skip the training re-check")
     ap.add_argument("--jobs", type=int, default=1, help="worker processes for region fits")
     ap.add_argument("--no-progress", action="store_true")
     args = ap.parse_args(argv)
@@ -167,8 +211,10 @@ def main(argv: list[str] | None = None) -> int:
             args.contact_frames,
             args.task,
             args.out,
+            summary_yaml=args.summary,
             n_jobs=args.jobs,
             progress=not args.no_progress,
+            check=not args.no_check,
         )
     except PbdError as exc:
         print(f"deduce: {exc}", file=sys.stderr)
@@ -179,6 +225,13 @@ def main(argv: list[str] | None = None) -> int:
     )
     for note in s["notes"]:
         print(f"deduce: note: {note}")
+    if s["training_violations"]:
+        print(
+            f"deduce: {s['out']}: {s['training_violations']} training violations, e.g. "
+            f"{s['violations'][0]}",
+            file=sys.stderr,
+        )
+        return 1
     return 0
 
 

@@ -1,7 +1,8 @@
 # Stage deduce (DESIGN.md §5; thesis §4.2.1, §4.2.3-4.2.4): the accepted initial demonstrations,
 # their segmentation and contact frames -> the preliminary strategy graph
 # models/<task>/preliminary.yaml (constraint set 1 or 2 from the task file).
-# The stage refuses to overwrite a model it did not write (hand edits survive re-runs).
+# The stage refuses to overwrite a model it did not write (hand edits survive re-runs). The
+# summary has the constraint counts beside the thesis's and the training re-check (0 violations).
 # ingested_demos() and task_file() come from workflows/common.smk.
 
 
@@ -12,7 +13,8 @@ rule deduce:
         contact_frames=rules.contact_frames.output,
         task=lambda wc: task_file(wc.task),
     output:
-        "models/{task}/preliminary.yaml",
+        model="models/{task}/preliminary.yaml",
+        summary="results/{task}/deduce/summary.yaml",
     log:
         "results/{task}/logs/deduce.log",
     conda:
@@ -20,5 +22,5 @@ rule deduce:
     threads: 2
     shell:
         "python -m stages.deduce {input.demos} --segmentation {input.segmentation} "
-        "--contact-frames {input.contact_frames} --task {input.task} --out {output} "
-        "--jobs {threads} --no-progress > {log} 2>&1"
+        "--contact-frames {input.contact_frames} --task {input.task} --out {output.model} "
+        "--summary {output.summary} --jobs {threads} --no-progress > {log} 2>&1"

@@ -8,7 +8,7 @@
 
 rule plan:
     input:
-        model=rules.deduce.output,
+        model=rules.deduce.output.model,
         task=lambda wc: task_file(wc.task),
     output:
         mcap="results/{task}/plan/plan.mcap",

@@ -6,7 +6,8 @@ rule report:
     input:
         demos=lambda wc: ingested_demos(wc.task, "initial"),
         segmentation=rules.segment.output,
-        model=rules.deduce.output,
+        model=rules.deduce.output.model,
+        summary=rules.deduce.output.summary,
     output:
         "results/{task}/report.md",
     log:
@@ -16,4 +17,4 @@ rule report:
     shell:
         "python -m stages.report {input.demos} --task {wildcards.task} "
         "--segmentation {input.segmentation} --model {input.model} "
-        "--summary results/{wildcards.task}/deduce/summary.yaml --out {output} > {log} 2>&1"
+        "--summary {input.summary} --out {output} > {log} 2>&1"

@@ -216,6 +216,53 @@ class ArrayWorldState:
         object.__setattr__(self, "grasp_qualities", _freeze(quals))
         object.__setattr__(self, "times", times)
 
+    def subset(self, idx: ArrayLike) -> ArrayWorldState:
+        """The states at indices ``idx`` (rows of this already validated state).
+
+        Skips the validation of the constructor: every array is a read-only row selection of
+        an array checked when this state was built (deduction takes thousands of windows).
+
+        Parameters
+        ----------
+        idx : array of int, shape (m,)
+        """
+        ix = np.asarray(idx, dtype=np.int64)
+        if ix.ndim != 1:
+            raise ValueError(f"idx must have shape (m,), got {ix.shape}")
+
+        def rows(a: NDArray[Any]) -> NDArray[Any]:
+            r = a[ix]
+            r.setflags(write=False)
+            return r
+
+        def take(d: Mapping[Any, NDArray[Any]]) -> Mapping[Any, NDArray[Any]]:
+            return _freeze(
+                {k: v if v.ndim == 2 and v.shape == (4, 4) else rows(v) for k, v in d.items()}
+            )
+
+        out = object.__new__(ArrayWorldState)
+        for name, value in (
+            ("n", int(ix.size)),
+            ("poses", take(self.poses)),
+            ("joints", _freeze({k: rows(v) for k, v in self.joints.items()})),
+            ("forces", _freeze({k: rows(v) for k, v in self.forces.items()})),
+            ("moments", _freeze({k: rows(v) for k, v in self.moments.items()})),
+            (
+                "contacts",
+                _freeze(
+                    {
+                        k: ContactQuery(rows(q.distance), rows(q.normal))
+                        for k, q in self.contacts.items()
+                    }
+                ),
+            ),
+            ("collisions", _freeze({k: rows(v) for k, v in self.collisions.items()})),
+            ("grasp_qualities", _freeze({k: rows(v) for k, v in self.grasp_qualities.items()})),
+            ("times", None if self.times is None else rows(self.times)),
+        ):
+            object.__setattr__(out, name, value)
+        return out
+
     @property
     def time(self) -> NDArray[np.float64]:
         """Time of each state, s, ``(n,)``."""

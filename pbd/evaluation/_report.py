@@ -26,8 +26,13 @@ from pbd.spatial import transform_points
 
 # Preliminary-model constraint counts reported in the thesis (Table 5.7 "initial", §5.5.2).
 THESIS_CONSTRAINT_COUNTS: Mapping[str, int] = {
-    "pour_in": 170,
-    "press_key": 360,
+    "bottle_in_fridge": 5,
+    "pour_in": 174,
+    "bottle_in_crate": 15,
+    "press_key": 362,
+    "cup_on_saucer": 26,
+    "bottle_opening": 16,
+    "lift_chair": 12,
     "lift_spoon": 140,
 }
 

@@ -10,12 +10,17 @@ an over-specialised linear strategy graph that every training demonstration sati
    The source node keeps no domain constraints (the start state is given).
 2. **Frames** (§4.2.3): wrists, fingertips, force frames, every frame of every scene object,
    the contact frames, ``world``, and start frames ``start@n_k/<frame>`` frozen when node
-   ``n_k`` is reached (see :mod:`pbd.learning._deduce_state`). Start frames are made for the
-   frames of objects that move in some demonstration (a static object's start frame equals the
-   frame). An instance frame that coincides with one of its database frames (the box origin
-   is its ``bottom``) is dropped as a duplicate. Contact frames serve as references (e2, e3)
-   only — they say where something touched an object, not how it moved — and by default only
-   those of fingertips and of objects touching objects (``contact_frame_bodies``).
+   ``n_k`` is reached (see :mod:`pbd.learning._deduce_state`). Segment ``k`` gets the start
+   frames of the objects that move *in that segment* in some demonstration (an object that
+   stays put has a start frame equal to its frame); motion is judged on poses averaged over
+   0.5 s (:func:`~pbd.learning._deduce_state.pose_change`), since the maximum of raw vision
+   noise over a demonstration reaches 5 mm and 2°. An instance frame that coincides with one
+   of its database frames (the box origin is its ``bottom``) is dropped as a duplicate.
+   Contact frames serve as references (e2, e3) only — they say where something touched an
+   object, not how it moved — in the segment they were measured in (``.../s<k>``), and by
+   default only those of fingertips and of objects touching objects
+   (``contact_frame_bodies``); constraint set 1 models no fingertips, so it keeps only the
+   object–object ones.
 3. **Labels** per hand and segment (Fig. 4.10, :mod:`pbd.learning._labels`).
 4. **Constraint rules** (§4.2.3) per label, for both the arc and the goal:
 
@@ -36,24 +41,30 @@ an over-specialised linear strategy graph that every training demonstration sati
      The support is counted per window (arc, goal), not over the whole segment: an object set
      down at the goal touches its support only there, and that contact is the point of the goal.
 
-   For position constraints e3 may also be e1 (§4.2.3). Frame combinations up to order 3:
-   orientation and direction values depend on e1 and e3 only (Eq. 3.8–3.9), so they are made
-   for ``e2 = e3``; position constraints take ``e3 = e2``, ``e3 = e1`` and, with
-   ``order3 = "static"`` (default), ``e3`` = an *orientation reference* (``world`` and the
-   instance frames of objects that never move): the thesis's "above the cup in the world's
-   up direction". ``order3 = "all"`` pairs every e2 with every reference (quadratic in the
-   number of frames; the thesis's counts — pour-in 174, pressing a key 362, spoon 140 — are
-   consistent with roughly linear growth); ``"none"`` keeps order 2.
+   For position constraints e3 may also be e1 (§4.2.3). Frame combinations: orientation and
+   direction values depend on e1 and e3 only (Eq. 3.8–3.9), so they are made for
+   ``e2 = e3``; position constraints take ``e3 = e2`` and ``e3 = e1``. That is four
+   constraints per (e1, reference) pair, which is what the thesis's pressing-a-key count
+   says (45 key frames x 4 x (arc + goal) + 2 = 362, Table 5.7), so ``order3 = "none"`` is
+   the default. ``"static"`` adds ``e3`` = an *orientation reference* (``world`` and the
+   instance frames of objects that never move: "above the cup in the world's up
+   direction"); ``"all"`` pairs every e2 with every reference (quadratic in the frames).
    Removed: constraints whose frames all sit on one rigid body (always obeyed), fingertip and
-   force constraints of fingers without measured force or without contact.
-5. **Regions** (§4.2.4): the bag of algorithms :func:`pbd.regions.fit_best` (least surface area)
-   per constraint type over the pooled values (:data:`DEFAULT_KINDS`); convex kinds are fitted
-   on the extreme points only (same result, less work), identical value sets (to 1e-12; e.g.
-   orientations relative to frames of one rigid body with the same axes) are fitted once, and
-   fits run in a process pool with ``n_jobs > 1``. A fitted region that misses a training value
-   by rounding is enlarged by that distance, so every demonstration satisfies every constraint.
-   Measured cost of the default bag: ~1–2 s per distinct value set and core (the cylinder,
-   sphere and cone fits are optimisations); ``params.deduce.kinds`` trims it.
+   force constraints of fingers without measured force or without contact, and
+   *equivalent* constraints: a candidate whose training values equal an earlier one's of the
+   same type and owner (orientations: to 1e-9; positions: up to a constant offset, i.e.
+   relative to another frame of the same body with the same axes) says nothing new in the
+   demonstrated scenes — its region is the kept one's, shifted. (When the model is mapped to
+   objects of another shape, §3.3, such frames would differ; the kept frame is the first of
+   its object in the database order.)
+5. **Regions** (§4.2.4): the bag of algorithms (least surface area) per constraint type over
+   the pooled values (:data:`DEFAULT_KINDS`, see :func:`_fit_region` for how the sector fits
+   are screened); convex kinds are fitted on the extreme points only (same result, less
+   work), identical value sets (to 1e-12) are fitted once, and fits run in a process pool
+   with ``n_jobs > 1``. A fitted region that misses a training value by rounding is enlarged
+   by that distance, so every demonstration satisfies every constraint. Measured cost of the
+   default bag: ~0.2 s per distinct 3-D value set and core (``benchmarks/deduce.py``);
+   ``params.deduce.kinds`` trims it.
    Grasp quality: ``[min over the goal windows, grasp_quality_max]``, evaluated on
    ``grasp_quality_samples`` evenly spaced steps of each pause (a 6-D hull per step).
    Preshape: the hypercube spanning the demonstrated joint values and the grasp class's
@@ -77,6 +88,7 @@ from __future__ import annotations
 
 import datetime
 import logging
+import re
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from concurrent.futures import Executor, ProcessPoolExecutor
 from dataclasses import asdict, dataclass, field, replace
@@ -189,10 +201,10 @@ class DeduceParams:
     contact_support: float = 0.95
     force_threshold: float = 0.5
     force_support: float = 0.05
-    order3: str = "static"
+    order3: str = "none"
     world_frame: bool = True
     min_motion: float = 0.005
-    min_rotation: float = 0.035
+    min_rotation: float = 0.06
     grasp_quality_max: float = 1.0e6
     grasp_quality_samples: int = 5
     contact_frame_bodies: str = "tips"
@@ -261,6 +273,9 @@ class DeductionReport:
         bimanual segment).
     removed_trivial : int
         Candidate constraints dropped because all their frames are on one rigid body.
+    removed_equivalent : int
+        Candidates dropped because an earlier constraint of the same type and owner has the
+        same values on every training step (frames of one body with the same axes).
     notes : tuple of str
         Reduced modalities and similar.
     """
@@ -271,6 +286,7 @@ class DeductionReport:
     counts_by_label: dict[str, int]
     removed_trivial: int
     notes: tuple[str, ...]
+    removed_equivalent: int = 0
 
 
 # --- inputs -------------------------------------------------------------------------------------
@@ -399,6 +415,23 @@ def _reduce_points(points: NDArray[np.float64]) -> NDArray[np.float64]:
         return P
 
 
+#: Cheap optimiser settings for screening a sector kind (see :func:`_fit_region`).
+SCREEN_OPTIONS: Mapping[str, Any] = {
+    "max_points": 150,
+    "n_random_starts": 0,
+    "search": {"screen_iter": 40, "keep": 1, "maxiter": 120, "polish": False, "prescreen": 3},
+}
+#: Settings of the refit of the best screened sector (see :func:`_fit_region`).
+REFINE_OPTIONS: Mapping[str, Any] = {
+    "max_points": 200,
+    "n_random_starts": 0,
+    "search": {"prescreen": 3, "keep": 1, "maxiter": 300, "polish": False},
+}
+#: The best screened sector is refitted when its area is below this factor times the best
+#: convex area.
+REFINE_RATIO = 1.25
+
+
 def _fit_region(
     points: NDArray[np.float64],
     kinds: Sequence[str],
@@ -406,17 +439,44 @@ def _fit_region(
 ) -> dict[str, Any]:
     """Least-area region of ``kinds`` holding every point (§4.2.4), as a region dict.
 
+    Convex kinds go first, on the hull vertices. With ``convex_hull`` in the bag a box or
+    hypercube can never have less area (the hull is the least-area convex set holding the
+    points), so they are not fitted. The sector kinds (cylinder, sphere, cone) are local
+    searches costing ~1 s each at full effort: each is first fitted with
+    :data:`SCREEN_OPTIONS` (~0.05 s), and the best screened one is refitted with
+    :data:`REFINE_OPTIONS` (updated by ``options``) when its area is within
+    :data:`REFINE_RATIO` of the best convex area. On pour-in value sets every sector
+    that a full fit makes smaller than the hull screened below 0.41 x the hull's area
+    (``benchmarks/deduce.py``); most sectors are several times the hull's area.
     Runs in worker processes (plain arguments and result).
     """
     reduced = _reduce_points(points)
+    has_hull = "convex_hull" in kinds
     best: Region | None = None
     best_area = float("inf")
-    for kind in kinds:
-        P = reduced if kind in _CONVEX_KINDS else points
-        region = fit_best(P, kinds=(kind,), options=options)
+
+    def consider(region: Region) -> None:
+        nonlocal best, best_area
         area = region.surface_area()
         if area < best_area:
             best, best_area = region, area
+
+    for kind in kinds:
+        if kind in _CONVEX_KINDS and not (has_hull and kind in ("box", "hypercube")):
+            consider(fit_best(reduced, kinds=(kind,), options=options))
+    convex_area = best_area
+    screened = [
+        fit_best(points, kinds=(kind,), options={kind: SCREEN_OPTIONS})
+        for kind in kinds
+        if kind not in _CONVEX_KINDS
+    ]
+    if screened:
+        top = min(screened, key=lambda r: r.surface_area())
+        for r in screened:
+            consider(r)
+        if top.surface_area() < REFINE_RATIO * convex_area:
+            opts = {top.kind: {**REFINE_OPTIONS, **options.get(top.kind, {})}}
+            consider(fit_best(points, kinds=(top.kind,), options=opts))
     if best is None:
         raise PbdError(f"deduce: no region kind of {tuple(kinds)} fits {points.shape[1]}-D values")
     return _take_in(best, points).to_dict()
@@ -520,6 +580,7 @@ class DemoSet:
     moving: tuple[str, ...]
     start_sources: tuple[str, ...]
     contact_frames: tuple[ContactFrameSpec, ...] = ()
+    segment_moving: tuple[frozenset[str], ...] = ()
 
     def windows(self, k: int, section: str) -> list[NDArray[np.int64]]:
         """Per demonstration the clock steps of segment ``k``'s arc ``(t_k^min, t_{k+1}^min)``
@@ -617,6 +678,24 @@ def prepare_demos(
         i: [*obj_frames[i], *(cf.id for cf in contact_frames if cf.parent == i)] for i in names
     }
     start_src = [f for i in moving for f in obj_frames[i]]
+    # Per segment, the instances that move in it in some demonstration: a start frame of an
+    # object that stays put through the segment equals the object's frame there.
+    seg_moving = tuple(
+        frozenset(
+            i
+            for i in moving
+            if any(
+                w.moves(
+                    i,
+                    w.steps(float(table[j, k, 0]), float(table[j, k + 1, 1])),
+                    p.min_motion,
+                    p.min_rotation,
+                )
+                for j, w in enumerate(worlds)
+            )
+        )
+        for k in range(len(nodes) - 1)
+    )
     worlds = [
         w.with_start_frames(
             {nodes[k]: float(table[j, k, 0]) for k in range(len(nodes) - 1)}, start_src
@@ -636,6 +715,7 @@ def prepare_demos(
         reference_frames=ref_frames,
         moving=tuple(moving),
         start_sources=tuple(start_src),
+        segment_moving=seg_moving,
     )
 
 
@@ -795,10 +875,25 @@ def deduce_with_report(
     n_points = len(nodes)
     use_glove, use_tactile, notes = ds.use_glove, ds.use_tactile, list(ds.notes)
     names = worlds[0].scene.names
-    obj_frames, ref_frames = ds.object_frames, ds.reference_frames
+    obj_frames = ds.object_frames
     start_src = ds.start_sources
-    scene_refs = [f for i in names for f in ref_frames[i]] + ([WORLD] if p.world_frame else [])
     ori_refs = ([WORLD] if p.world_frame else []) + [i for i in names if i not in ds.moving]
+    seg_moving = ds.segment_moving or tuple(frozenset(ds.moving) for _ in range(n_points - 1))
+    cf_segment = {cf.id: _contact_frame_segment(cf.id) for cf in contact_frames}
+
+    def refs_of(inst: str, k: int) -> list[str]:
+        # A contact frame says where something touched the object in its own segment; set 1
+        # models no fingertips (§4.2.3), so it keeps only the object-object contact frames.
+        return [
+            *obj_frames[inst],
+            *(
+                cf.id
+                for cf in contact_frames
+                if cf.parent == inst
+                and cf_segment[cf.id] in (None, k)
+                and (constraint_set == 2 or not cf.o1 or not is_hand_body(hand_body_frame(cf.o1)))
+            ),
+        ]
 
     # -- labels -------------------------------------------------------------------------------
     labels: list[dict[str, SegmentLabel]] = []
@@ -823,7 +918,11 @@ def deduce_with_report(
     extras: list[tuple[str, int, str, Any]] = []  # goal constraints built directly
     removed = 0
     for k in bar(range(n_points - 1), desc="deduce: segments"):
-        starts = [start_frame_id(nodes[k], f) for f in start_src]
+        starts = [
+            start_frame_id(nodes[k], f) for f in start_src if f.partition("/")[0] in seg_moving[k]
+        ]
+        ref_frames = {i: refs_of(i, k) for i in names}
+        scene_refs = [f for i in names for f in ref_frames[i]] + ([WORLD] if p.world_frame else [])
         tpls: list[_Template] = []
         pressing: dict[str, set[str]] = {}
         for h in hands:
@@ -890,17 +989,28 @@ def deduce_with_report(
     jobs: list[tuple[NDArray[np.float64], Sequence[str]]] = []
     job_of: dict[tuple[Any, ...], int] = {}
     pending: list[tuple[str, Constraint, NDArray[np.float64], int]] = []
+    equivalent = 0
     for owner, k, section, tpls in sections:
         states = [
             CachedWorldState(w.subset(ix))
             for w, ix in zip(worlds, windows_of[(k, section)], strict=True)
         ]
+        seen: set[tuple[Any, ...]] = set()
         for t in tpls:
             probe = _probe(t, _constraint_id(owner, t))
             vals = np.concatenate([probe.value(s) for s in states])
             vals = vals[np.all(np.isfinite(vals), axis=1)]
             if vals.shape[0] == 0:
                 continue
+            # Same type and the same values on every training step up to a constant offset
+            # (orientations of two frames of one body with the same axes; positions relative
+            # to two such frames): one constraint says it all, its region shifted.
+            rel = vals - vals[:1] if t.type == "position" else vals
+            same = (t.type, vals.shape, np.round(rel, 9).tobytes())
+            if same in seen:
+                equivalent += 1
+                continue
+            seen.add(same)
             kinds = tuple(p.kinds[t.type])
             key = (kinds, vals.shape, np.round(vals, 12).tobytes())
             if key not in job_of:
@@ -1028,9 +1138,16 @@ def deduce_with_report(
         counts=dict(sorted(counts.items())),
         counts_by_label=dict(sorted(by_label.items())),
         removed_trivial=removed,
+        removed_equivalent=equivalent,
         notes=tuple(notes),
     )
     return graph, report
+
+
+def _contact_frame_segment(frame_id: str) -> int | None:
+    """Segment index of a contact frame id ``contact/<o1>@<o2>/s<k>`` (None without one)."""
+    m = re.search(r"/s(\d+)$", frame_id)
+    return int(m.group(1)) if m else None
 
 
 def _force_fingers(

@@ -41,6 +41,7 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.ndimage import uniform_filter1d
 
 from pbd._errors import PbdError
 from pbd.constraints import ArrayWorldState, ContactQuery
@@ -248,22 +249,7 @@ class DemoWorld:
 
     def subset(self, idx: NDArray[np.int64]) -> ArrayWorldState:
         """The world state at clock steps ``idx``."""
-        s = self.state
-
-        def take(d: Mapping[Any, NDArray[np.float64]]) -> dict[Any, NDArray[np.float64]]:
-            return {k: (v if v.ndim == 2 and v.shape == (4, 4) else v[idx]) for k, v in d.items()}
-
-        return ArrayWorldState(
-            poses=take(s.poses),
-            joints={k: v[idx] for k, v in s.joints.items()},
-            forces={k: v[idx] for k, v in s.forces.items()},
-            contacts={
-                k: ContactQuery(q.distance[idx], q.normal[idx]) for k, q in s.contacts.items()
-            },
-            grasp_qualities={k: v[idx] for k, v in s.grasp_qualities.items()},
-            times=self.times[idx],
-            n=int(idx.size),
-        )
+        return self.state.subset(idx)
 
     def with_start_frames(
         self, start_times: Mapping[str, float], frames: Sequence[str]
@@ -291,6 +277,16 @@ class DemoWorld:
         return replace(
             self, state=replace(self.state, poses=poses), body_of=MappingProxyType(body_of)
         )
+
+    def moves(
+        self, inst: str, idx: NDArray[np.int64], min_motion: float, min_rotation: float
+    ) -> bool:
+        """Whether instance ``inst`` moves on the clock steps ``idx`` (see :func:`pose_change`)."""
+        T = self.state.poses[inst]
+        if T.ndim == 2:
+            return False
+        dp, dr = pose_change(T[idx], smoothing_width(self.times))
+        return dp > min_motion or dr > min_rotation
 
     # --- distances and grasps ------------------------------------------------------------------
 
@@ -374,6 +370,47 @@ def hand_model(side: str) -> HumanHand:
     return _HANDS[side]
 
 
+#: Window of the moving average that separates object motion from tracker noise, s.
+MOTION_SMOOTHING = 0.5
+
+
+def smoothing_width(times: NDArray[np.float64], window: float = MOTION_SMOOTHING) -> int:
+    """Number of clock steps in ``window`` seconds (at least 1)."""
+    t = np.asarray(times, dtype=np.float64)
+    if t.size < 2:
+        return 1
+    dt = float(np.median(np.diff(t)))
+    return max(1, int(round(window / dt))) if dt > 0 else 1
+
+
+def pose_change(T: NDArray[np.float64], width: int = 1) -> tuple[float, float]:
+    """Largest displacement (m) and rotation (rad) of a pose track from its first pose.
+
+    Positions and angles are averaged over ``width`` steps first: the maximum of raw tracker
+    noise over a few thousand samples reaches several mm (σ ≈ 1.5 mm in §4.1.1), which would
+    make a table "move".
+
+    Parameters
+    ----------
+    T : ndarray, shape (n, 4, 4) or (4, 4)
+        A static pose (4, 4) never moves.
+    width : int
+        Moving-average width, steps.
+    """
+    T = np.asarray(T, dtype=np.float64)
+    if T.ndim == 2 or T.shape[0] < 2:
+        return 0.0, 0.0
+    w = int(min(max(width, 1), T.shape[0]))
+    # Average the matrices, not the angles: an angle is never negative, so noise would not
+    # average out of it.
+    S = uniform_filter1d(T[:, :3, :], size=w, axis=0, mode="nearest")
+    dp = float(np.linalg.norm(S[:, :, 3] - S[:1, :, 3], axis=1).max())
+    U, _, Vt = np.linalg.svd(S[:, :, :3])
+    R = U @ Vt  # nearest rotations
+    cosang = (np.einsum("nij,nij->n", R, R[:1]) - 1.0) / 2.0
+    return dp, float(np.arccos(np.clip(cosang, -1.0, 1.0)).max())
+
+
 def build_demo_world(
     derived: DerivedStreams,
     *,
@@ -384,7 +421,7 @@ def build_demo_world(
     use_glove: bool | Collection[str] = True,
     use_tactile: bool | Collection[str] = True,
     min_motion: float = 0.005,
-    min_rotation: float = 0.035,
+    min_rotation: float = 0.06,
 ) -> DemoWorld:
     """Build the world state of one derived demonstration (module docstring).
 
@@ -455,13 +492,12 @@ def build_demo_world(
     tree = FrameTree(models, scene_poses, scene.joint_values)
     moving: set[str] = set()
     inst_poses: dict[str, NDArray[np.float64]] = {}
+    width = smoothing_width(times)
     for inst in scene.names:
         if inst in syn.objects:
             s = syn.objects[inst]
             T = transform_from_pq(s.positions, s.quats)
-            dp = np.linalg.norm(T[:, :3, 3] - T[:1, :3, 3], axis=1).max()
-            cosang = (np.einsum("nij,ij->n", T[:, :3, :3], T[0, :3, :3]) - 1.0) / 2.0
-            dr = float(np.arccos(np.clip(cosang, -1.0, 1.0)).max())
+            dp, dr = pose_change(T, width)
             if dp > min_motion or dr > min_rotation:
                 moving.add(inst)
         else:

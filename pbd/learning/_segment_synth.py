@@ -23,6 +23,8 @@ or the 0-based motion that was split).
 
 from __future__ import annotations
 
+import os
+from collections.abc import Mapping
 from typing import Any, Literal
 
 import numpy as np
@@ -175,3 +177,110 @@ def synthetic_pause_demo(
         metadata=meta,
     )
     return synced, gt
+
+
+def teacher_task_segmentation(
+    task_file: str | os.PathLike[str],
+    work_dir: str | os.PathLike[str],
+    *,
+    n: int | None = None,
+    set_name: str = "initial",
+    forced: Mapping[int, str | None] | None = None,
+    classifier: Any = None,
+    segment_params: Mapping[str, Any] | None = None,
+    full_ingest: bool = True,
+) -> dict[str, Any]:
+    """Synthesize, ingest and segment one task's demonstration set and score it (§4.1.3).
+
+    The teacher plays the set's demonstrations as :func:`pbd.teacher.synthesize` does
+    (:func:`pbd.teacher.synthesize_set_demo`: the set's seed and mistake rate, demo 0 careful);
+    :func:`pbd.learning.ingest` derives the streams; :class:`Segmenter` with the task's
+    ``segment:`` parameters segments them; :func:`segmentation_scores` compares the pauses with
+    the ``pbd.ground_truth`` of the recordings.
+
+    Parameters
+    ----------
+    task_file : path
+        ``workflows/tasks/<task>.yaml``.
+    work_dir : path
+        Where the raw and derived MCAPs go (``raw/``, ``derived/``).
+    n : int, optional
+        Number of demonstrations (default the set's ``n``).
+    set_name : str
+        A synthesized set of the task.
+    forced : mapping of int to {"missing", "extra", None}, optional
+        Demo index to a forced teacher mistake (None: none); the other demos draw theirs at the
+        set's ``mistakes`` rate.
+    classifier : GraspClassifier, optional
+        Passed to ingest (default: fitted on the spot once per call).
+    segment_params : mapping, optional
+        Overrides the task's ``segment:`` parameters.
+    full_ingest : bool
+        Run the whole ingest (fingertips, contacts, grasp classes; written and read back as a
+        derived MCAP). False stops after its read and resample steps
+        (:func:`pbd.io.read_recording`, :func:`pbd.io.resample`, at the task's ``ingest.rate``):
+        the streams Eq. 4.1 reads are the same, at a fraction of the cost (for tests).
+
+    Returns
+    -------
+    dict
+        ``task``, ``demos``, ``mistake_demos`` (count), the :func:`segmentation_scores` keys,
+        ``result`` (the :class:`SegmentationResult`), ``ground_truth`` (by demo id) and
+        ``seconds`` (synthesize, ingest, segment wall times, s).
+    """
+    import time
+    from pathlib import Path
+
+    from pbd.io import read_derived, read_recording, resample
+    from pbd.learning._grasp_classifier import GraspClassifier
+    from pbd.learning._ingest import default_grasp_classifier, ingest
+    from pbd.learning._segment import Segmenter, segmentation_scores
+    from pbd.tasks import load_task
+    from pbd.teacher import synthesize_set_demo, write_demo
+    from pbd.world import load_scene, scene_path
+
+    task = load_task(task_file)
+    src = task.demonstrations[set_name]
+    count = src.n if n is None else int(n)
+    raw_dir, der_dir = Path(work_dir, "raw"), Path(work_dir, "derived")
+    raw_dir.mkdir(parents=True, exist_ok=True)
+    der_dir.mkdir(parents=True, exist_ok=True)
+    rate = float(task.ingest.get("rate", 100.0))
+    clf = classifier
+    if full_ingest and not isinstance(clf, GraspClassifier):
+        clf = default_grasp_classifier()
+    scene = load_scene(scene_path(task.scene_of(set_name)))
+    seconds = {"synthesize": 0.0, "ingest": 0.0, "segment": 0.0}
+    demos, ids, gts = [], [], {}
+    for i, demo_id in enumerate(task.demo_ids(set_name, count)):
+        t0 = time.perf_counter()
+        kw: dict[str, Any] = {}
+        if forced is not None and i in forced:
+            kw = {"mistake": forced[i], "careful": forced[i] is None}
+        demo = synthesize_set_demo(task, set_name, i, scene=scene, demo_id=demo_id, **kw)
+        raw = write_demo(demo, raw_dir / f"{demo_id}.mcap")
+        t1 = time.perf_counter()
+        if full_ingest:
+            ingest(raw, der_dir / f"{demo_id}.mcap", classifier=clf, rate=rate)
+            demos.append(read_derived(der_dir / f"{demo_id}.mcap"))
+        else:
+            demos.append(resample(read_recording(raw, require=()), rate))
+        t2 = time.perf_counter()
+        ids.append(demo_id)
+        gts[demo_id] = dict(demo.ground_truth)
+        seconds["synthesize"] += t1 - t0
+        seconds["ingest"] += t2 - t1
+    t0 = time.perf_counter()
+    params = {**dict(task.segment), **dict(segment_params or {})}
+    result = Segmenter(**params).fit(demos, ids=ids).result_
+    seconds["segment"] = time.perf_counter() - t0
+    scores = segmentation_scores(result, gts)
+    return {
+        "task": task.name,
+        "demos": count,
+        **scores,
+        "n_mistakes": len(scores["mistake_demos"]),
+        "result": result,
+        "ground_truth": gts,
+        "seconds": seconds,
+    }

@@ -17,8 +17,22 @@ The solution is simplified and interpolated by OMPL, then densified and re-check
 problem's own projection and resolution (:func:`~pbd.planning.densify`), so both backends return
 paths validated the same way.
 
-OMPL seeds its random generator once per process (``ou.RNG.setSeed`` before the first solve);
-later seeds cannot be changed, so repeated runs in one process are not reproducible per seed.
+Seeding (one solve per seed, reproducible within a process): OMPL draws every ``RNG``'s local
+seed from one process-wide seed generator when the ``RNG`` is constructed (the state sampler of
+the planner, the path simplifier, the nearest-neighbour structure are all built inside a
+solve). ``ou.RNG.setSeed`` re-seeds that generator even after seeds were drawn; OMPL then
+logs "Random number generation already started ... will not lead to deterministic sampling",
+which holds for ``RNG`` objects that already exist, not for those constructed afterwards.
+:func:`solve_ompl` therefore calls ``setSeed`` (log silenced) before it builds any OMPL object,
+so the same seed gives the same path, on the same problem, in any order of calls (tested in
+``tests/planning/test_ompl_seed.py``). ``RNG.setLocalSeed`` is bound but only for ``RNG``
+objects Python owns; the planner's generators are not reachable from the bindings. The
+alternative, one fresh worker process per solve, costs 1.4-1.7 s per solve with ``spawn`` (a new
+interpreter importing OMPL and pbd), about 10 ms with a ``forkserver`` that preloads them, and
+needs a picklable problem (ours hold closures and pybullet clients); it is not used. Two
+caveats: a solve that stops at the time limit depends on the machine's speed, and a problem whose
+own projection draws random numbers (the RGD fallback of
+:class:`~pbd.planning.ConstraintProjector`) must reset that generator itself to repeat a solve.
 """
 
 from __future__ import annotations
@@ -31,8 +45,6 @@ from numpy.typing import NDArray
 from pbd.planning._cbirrt import PlannerResult, densify
 from pbd.planning._problem import ConstrainedProblem
 
-_SEEDED: list[int] = []
-
 
 def _ompl():  # imported lazily: the bindings print noise at exit and load slowly
     from ompl import base as ob
@@ -40,6 +52,17 @@ def _ompl():  # imported lazily: the bindings print noise at exit and load slowl
     from ompl import util as ou
 
     return ob, og, ou
+
+
+def _reseed(ou, seed: int) -> None:  # noqa: ANN001 - the ompl.util module
+    """Re-seed OMPL's process-wide seed generator: every ``RNG`` built afterwards is seeded
+    from it deterministically (module notes)."""
+    # The seed generator's seeds are 32-bit and 0 is rejected: map any int to 1 .. 2**32 - 1.
+    ou.setLogLevel(ou.LogLevel.LOG_NONE)  # setSeed's "already started" error is expected
+    try:
+        ou.RNG.setSeed(int(seed) % (2**32 - 1) + 1)
+    finally:
+        ou.setLogLevel(ou.LogLevel.LOG_ERROR)
 
 
 def _constraint_class(ob):  # type: ignore[no-untyped-def]
@@ -100,7 +123,8 @@ def solve_ompl(
     time_limit : float
         Seconds for ``solve``.
     seed : int, optional
-        Seeds OMPL's generator on the first call in this process (see module notes).
+        Re-seeds OMPL's seed generator before the solve (module notes): the same seed gives
+        the same path. ``None`` leaves OMPL's generator as it is (not reproducible).
     planner_range : float, optional
         ``RRTConnect.setRange`` (configuration-space units).
     delta : float, optional
@@ -128,9 +152,8 @@ def solve_ompl(
     goals = [g for g in problem.goals if problem.valid(g)]
     if not goals:
         return PlannerResult(False, np.zeros((0, d)), 0.0, "invalid_goal", "ompl")
-    if seed is not None and not _SEEDED:
-        ou.RNG.setSeed(int(seed) + 1)  # OMPL rejects seed 0
-        _SEEDED.append(int(seed))
+    if seed is not None:
+        _reseed(ou, int(seed))
     ou.setLogLevel(ou.LogLevel.LOG_ERROR)
 
     rvss = ob.RealVectorStateSpace(d)

@@ -218,11 +218,15 @@ def multistart_minimize(
     maxiter: int = 600,
     screen_iter: int = 120,
     keep: int = 2,
+    polish: bool = True,
+    prescreen: int | None = None,
 ) -> NDArray[np.float64]:
     """Best local minimum of ``fun`` from several starts (derivative-free).
 
     Every start gets a short Nelder–Mead run (``screen_iter`` iterations); the ``keep`` best
-    are refined by a full Nelder–Mead run and the winner by Powell. The thesis optimises the
+    are refined by a full Nelder–Mead run (``maxiter``) and the winner by Powell (unless
+    ``polish`` is false: a cheap screening fit). With ``prescreen``, only that many starts with
+    the lowest objective value get the short run. The thesis optimises the
     orientation with Rosenbrock's method [86]; Nelder–Mead and Powell are equally
     derivative-free and ship with scipy. ``scale`` sets the initial simplex size.
     """
@@ -233,21 +237,46 @@ def multistart_minimize(
         opts = {"initial_simplex": simplex, "maxiter": iters, "xatol": 1e-7, "fatol": 1e-12}
         return minimize(fun, x0, method="Nelder-Mead", options=opts)
 
+    if prescreen is not None and len(starts) > prescreen:
+        starts = sorted(starts, key=lambda x0: float(fun(np.asarray(x0))))[: max(prescreen, 1)]
     screened = sorted((nm(x0, screen_iter) for x0 in starts), key=lambda r: r.fun)
     best_x, best_f = screened[0].x, float(screened[0].fun)
     for r in screened[:keep]:
         res = nm(r.x, maxiter)
         if res.fun < best_f:
             best_x, best_f = res.x, float(res.fun)
-    res = minimize(fun, best_x, method="Powell", options={"maxiter": maxiter, "xtol": 1e-6})
-    if res.fun < best_f:
-        best_x = res.x
+    if polish:
+        res = minimize(fun, best_x, method="Powell", options={"maxiter": maxiter, "xtol": 1e-6})
+        if res.fun < best_f:
+            best_x = res.x
     return np.asarray(best_x, dtype=np.float64)
+
+
+def _rodrigues(r: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Rotation matrix of one rotation vector (Rodrigues' formula).
+
+    The fits' objectives call this thousands of times per fit; scipy's ``Rotation`` costs
+    ~30 µs per call there, this ~3 µs.
+    """
+    x, y, z = float(r[0]), float(r[1]), float(r[2])
+    t = math.sqrt(x * x + y * y + z * z)
+    if t < 1e-8:  # second-order series: exact to rounding for tiny angles
+        K = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+        return np.eye(3) + K + 0.5 * (K @ K)
+    x, y, z = x / t, y / t, z / t
+    c, s_, v = math.cos(t), math.sin(t), 1.0 - math.cos(t)
+    return np.array(
+        [
+            [c + x * x * v, x * y * v - z * s_, x * z * v + y * s_],
+            [y * x * v + z * s_, c + y * y * v, y * z * v - x * s_],
+            [z * x * v - y * s_, z * y * v + x * s_, c + z * z * v],
+        ]
+    )
 
 
 def rotate_small(R0: NDArray[np.float64], r: NDArray[np.float64]) -> NDArray[np.float64]:
     """``R(r) @ R0``: the optimisation variable is a rotation vector relative to a start frame."""
-    return matrix_from_rotvec(r) @ R0
+    return _rodrigues(r) @ R0
 
 
 def hull_vertices(P: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -292,8 +321,12 @@ def fit_origin_frame(
     mu: NDArray[np.float64],
     scale: float,
     starts: Sequence[NDArray[np.float64]],
+    search: Mapping[str, Any] | None = None,
 ) -> Frame:
     """Frame minimising the area ``tight(Y)[-1]`` of a region whose origin is free.
+
+    ``search`` overrides the :func:`multistart_minimize` effort (``screen_iter``, ``maxiter``,
+    ``keep``, ``polish``).
 
     The 6 variables are the absolute rotation vector and the origin offset from the centroid
     ``mu`` in units of ``scale``; the origin stays within ``MAX_REACH`` data extents of ``mu``.
@@ -304,9 +337,9 @@ def fit_origin_frame(
         reach = float(np.linalg.norm(x[3:]))
         if reach > MAX_REACH:  # keep the origin near the data (see MAX_REACH)
             return 1e12 * (1.0 + reach)
-        return tight((S - x[3:] * scale) @ matrix_from_rotvec(x[:3]))[-1]
+        return tight((S - x[3:] * scale) @ _rodrigues(x[:3]))[-1]
 
-    x = multistart_minimize(objective, starts, 0.1, keep=3)
+    x = multistart_minimize(objective, starts, 0.1, **{"keep": 3, **dict(search or {})})
     return Frame(mu + x[3:] * scale, canonical_rotvec(matrix_from_rotvec(x[:3])))
 
 

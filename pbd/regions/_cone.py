@@ -176,6 +176,8 @@ class Cone(SectorRegion):
         a polar angle >= pi/2, are infeasible, and the apex stays within ``MAX_REACH`` (10) data
         extents of the centroid. The final parameters are tight around all
         points (a local search, like the other fits).
+        Option ``search`` sets the optimiser's effort (see
+        :func:`~pbd.regions._common.multistart_minimize`).
         """
         P, mu, S, scale = fit_sample(points, max_points, random_state)
         rng = np.random.default_rng(random_state)
@@ -188,7 +190,7 @@ class Cone(SectorRegion):
                 apex = -d * (reach + k * scale)
                 starts.append(np.concatenate([canonical_rotvec(frame_towards(d)), apex / scale]))
 
-        frame = fit_origin_frame(_tight, S, mu, scale, starts)
+        frame = fit_origin_frame(_tight, S, mu, scale, starts, opts.get("search"))
         rotvec = frame.rotvec
         h0, h1, a0, w, p0, p1, area = _tight(frame.local(P))
         if area >= 1e12:  # the subset optimum misses some point: back off along the axis

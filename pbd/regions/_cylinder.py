@@ -169,7 +169,8 @@ class Cylinder(SectorRegion):
         stays within ``MAX_REACH`` (10) data extents of the centroid, so nearly flat data give a
         box-like sector of bounded radius rather than a degenerate huge one. The objective uses
         at most ``max_points`` points (hull vertices first); the final parameters are tight
-        around all points, widened by a relative 1e-9.
+        around all points, widened by a relative 1e-9. Option ``search`` sets the optimiser's
+        effort (see :func:`~pbd.regions._common.multistart_minimize`).
         """
         P, mu, S, scale = fit_sample(points, max_points, random_state, hull_first=True)
 
@@ -192,7 +193,9 @@ class Cylinder(SectorRegion):
             starts = [np.zeros(5), np.array([0, 0, 0, sol[0], sol[1]])]
             if not np.all(np.isfinite(starts[1])) or np.hypot(*sol[:2]) > MAX_REACH * scale:
                 starts = starts[:1]
-            x = multistart_minimize(lambda x, R0=R0: objective(x, R0), starts, 0.1)
+            x = multistart_minimize(
+                lambda x, R0=R0: objective(x, R0), starts, 0.1, **dict(opts.get("search") or {})
+            )
             f = objective(x, R0)
             if best is None or f < best[0]:
                 best = (f, x, R0)

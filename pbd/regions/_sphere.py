@@ -189,6 +189,8 @@ class Sphere(SectorRegion):
         search: for thick, narrow sectors it may end above the global minimum. The centre stays
         within ``MAX_REACH`` (10) data extents of the centroid. The objective
         uses at most ``max_points`` points; the final parameters are tight around all points.
+        Option ``search`` sets the optimiser's effort (see
+        :func:`~pbd.regions._common.multistart_minimize`).
         """
         P, mu, S, scale = fit_sample(points, max_points, random_state)
         starts = [np.concatenate([canonical_rotvec(R0), np.zeros(3)]) for R0 in pca_frames(S)]
@@ -213,7 +215,7 @@ class Sphere(SectorRegion):
             for c in [np.zeros(3), *centers[:1]]:
                 starts.append(np.concatenate([rv, c / scale]))
 
-        frame = fit_origin_frame(_tight, S, mu, scale, starts)
+        frame = fit_origin_frame(_tight, S, mu, scale, starts, opts.get("search"))
         r0, r1, a0, w, p0, p1, _ = _tight(frame.local(P))
         tol = fit_tol(P)
         a0, w = widen_fitted_arc(a0, w)

@@ -14,7 +14,14 @@ from pbd.teacher._clearance import MAX_PENETRATION, Penetration, plan_clearance
 from pbd.teacher._motion import Increment, Ramp, compose_poses, compose_signal, min_jerk
 from pbd.teacher._plan import Plan, Planner
 from pbd.teacher._sensors import SENSOR_SPECS
-from pbd.teacher._synth import Demo, plan_demo, synthesize, synthesize_demo, write_demo
+from pbd.teacher._synth import (
+    Demo,
+    plan_demo,
+    synthesize,
+    synthesize_demo,
+    synthesize_set_demo,
+    write_demo,
+)
 
 __all__ = [
     "MAX_PENETRATION",
@@ -32,5 +39,6 @@ __all__ = [
     "plan_demo",
     "synthesize",
     "synthesize_demo",
+    "synthesize_set_demo",
     "write_demo",
 ]

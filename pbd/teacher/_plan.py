@@ -8,14 +8,19 @@ computed from the end state of the previous phases, so keyframes are exact whate
 Timing (thesis §4.1.3, DESIGN.md §11): a demonstration starts and ends at rest; every phase with
 a ``pause`` is followed by a still period of 0.1-0.5 s (hand, fingers and forces constant); a
 phase without a pause blends into the next one, which starts 10-25 % of the shorter duration
-early, so the hand does not stop there. Phases last at least 0.65 s (times the duration scale)
-so that more than δ_Time = 0.5 s of motion separates consecutive pauses.
+early, so the hand does not stop there. Phases last at least 0.75 s (times the duration scale)
+so that more than 0.6 s of motion separates consecutive pauses, safely more than δ_Time = 0.5 s
+(the slow start and end of a minimum-jerk ramp fall below the Eq. 4.1 thresholds: a weak grasp
+or release of 0.65 s moved detectably for only 0.57 s).
 
 Grasping: the fingers close from the preshape towards the grasp posture until they touch the
-object (:func:`pbd.world.close_hand` against the object's convex geometry); fingers that touch
-squeeze with a force drawn from the phase's range in the last 30 % of the phase. The object is
-attached when the fingers touch and from then on receives every increment of the hand.
-Releasing ramps the forces to zero first (30 %), detaches the object, then opens the fingers.
+object (:func:`pbd.world.close_hand` against the object's convex geometry) over the first 70 %
+of the phase; the pads touch at 57 %, while the fingers still close the last millimetres, and
+fingers that touch squeeze with a force drawn from the phase's range from then to the end of the
+phase (closing and squeezing overlap, as in a human grasp). The object is attached when the
+fingers touch and from then on receives every increment of the hand.
+Releasing ramps the forces to zero over the first 30 % of the phase and detaches the object
+then; the fingers open from 20 % on (they start while the last of the force goes).
 Pressing moves the fingertip onto the surface (70 %) and then ``depth`` into it while the force
 ramps up; the force ramps down during the first quarter of the hand's next motion.
 
@@ -56,8 +61,21 @@ POSTURE_SIGMA = 0.03
 REST_RANGE = (0.3, 0.6)
 #: Per-demo speed factor range (the teacher is faster or slower).
 SPEED_RANGE = (0.85, 1.15)
-#: Shortest phase, s (more than δ_Time = 0.5 s of motion between two pauses).
-MIN_PHASE = 0.65
+#: Shortest phase, s (more than 0.6 s of detectable motion between two pauses).
+MIN_PHASE = 0.75
+#: Grasp timing, fractions of the phase: the fingers close over the first GRASP_CLOSE, the pads
+#: touch at GRASP_TOUCH (the closure's minimum-jerk progress is then 95 %, the fingertips a mm
+#: or two from their end) and the grip force builds from there to the end of the phase. Were
+#: the force to start only when the fingers stop, all of Eq. 4.1 would be still for ~80 ms in
+#: between, and that still moment chains the pauses before and after the grasp into one
+#: cluster (δ_Time = 0.5 s, §4.1.3) when the closure is small (a box) or the force weak (a
+#: pinch).
+GRASP_CLOSE = 0.7
+GRASP_TOUCH = 0.57
+#: Release timing, fractions of the phase: the force falls to zero over the first 30 % (the
+#: pads leave the object then) and the fingers open from RELEASE_OPEN to the end; the overlap
+#: removes the still moment between the two, as for a grasp.
+RELEASE_OPEN = 0.2
 #: Largest clearance lift of a phase's motion goals, m: a pregrasp reach must stay on its
 #: object; a carried object or a retreating hand can go higher.
 MAX_LIFT = {"reach": 0.03, "retreat": 0.1, "transport": 0.1}
@@ -500,8 +518,10 @@ class Planner:
                 },
                 steps=16,
             )
-            t_touch = t0 + 0.7 * d
-            h.posture_ramps.append(Ramp(t0, 0.7 * d, res.q - h.q))
+            # The pads touch when the closure is 95 % done; the rest of it compresses them
+            # while the grip force builds (the two overlap, no still moment between them).
+            t_touch = t0 + GRASP_TOUCH * d
+            h.posture_ramps.append(Ramp(t0, GRASP_CLOSE * d, res.q - h.q))
             h.q = res.q.copy()
             touching = [f for f in fingers if res.touching.get(f)]
             f_new = np.zeros(5)
@@ -509,7 +529,7 @@ class Planner:
             for f in touching:
                 f_new[FINGERS.index(f)] = level * self.rng.uniform(0.8, 1.2)
                 self._contact_on(h, f, t_touch)
-            h.force_ramps.append(Ramp(t_touch, 0.3 * d, f_new - h.f))
+            h.force_ramps.append(Ramp(t_touch, t0 + d - t_touch, f_new - h.f))
             h.f = f_new
             h.touches.append([inst, t0, np.inf])
             if link:
@@ -660,7 +680,10 @@ class Planner:
                 self._contact_off(h, finger, t_off)
             h.pressing = ()
             q_end = self._posture(ph.posture or "relaxed", ph)
-            h.posture_ramps.append(Ramp(t_off, 0.7 * d, q_end - h.q))
+            # The fingers begin to open while the last of the force goes (the first percent of
+            # the opening decompresses the pads), so that no still moment separates the two.
+            t_open = t0 + RELEASE_OPEN * d
+            h.posture_ramps.append(Ramp(t_open, t0 + d - t_open, q_end - h.q))
             h.q = q_end
             truths.append({"type": "release", "hand": s, "object": h.held or h.held_link})
             h.releasing = True

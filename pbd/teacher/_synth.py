@@ -4,7 +4,10 @@ Demo ``i`` of a set is drawn with ``numpy.random.default_rng([seed, i])``: the s
 same bytes, and demo ``i`` does not change when ``n`` does. Per demonstration the scene is
 sampled (:meth:`pbd.world.Scene.sample`), the teacher's speed (±15 %), phase durations, approach
 yaw, posture (0.03 rad per joint), rest poses and tremor vary. With probability ``mistakes`` the
-demonstration has a teacher mistake, a missing or an extra pause (equally likely).
+demonstration has a teacher mistake, a missing or an extra pause (equally likely), except demo 0:
+the first demonstration of a set is the reference the others are checked against (§4.2.1), and
+the teacher, who knows that, demonstrates it carefully (a mistaken reference would get every
+correct demonstration rejected and its own mistake learned).
 
 Both hands are always recorded (an idle hand rests, still, in front of the teacher) so every
 recording has the channels of DESIGN.md §4.1.
@@ -368,6 +371,69 @@ def write_demo(demo: Demo, path: str | os.PathLike[str]) -> Path:
     return Path(path)
 
 
+def synthesize_set_demo(
+    task: Task,
+    set_name: str,
+    i: int,
+    *,
+    seed: int | None = None,
+    scene: Scene | None = None,
+    duration_scale: float | None = None,
+    demo_id: str | None = None,
+    mistake: str | None = None,
+    careful: bool = False,
+) -> Demo:
+    """Demo ``i`` of a synthesized set, exactly as :func:`synthesize` makes it.
+
+    Parameters
+    ----------
+    task : Task
+    set_name : str
+        A synthesized set of ``task``.
+    i : int
+        Index in the set: ``rng = default_rng([seed, i])``; demo 0 (the reference) never has a
+        mistake, the others one with the set's ``mistakes`` probability.
+    seed : int, optional
+        Default the set's seed.
+    scene : Scene, optional
+        Nominal scene (default: loaded from the set's scene file).
+    duration_scale : float, optional
+        Default the set's.
+    demo_id : str, optional
+        Default ``demo_{i:03d}``.
+    mistake : {"missing", "extra"}, optional
+        Force this mistake (tests, benchmarks).
+    careful : bool
+        No mistake (tests, benchmarks; ``mistake`` wins).
+
+    Returns
+    -------
+    Demo
+    """
+    src = task.demonstrations[set_name]
+    if isinstance(src, Recorded):
+        raise PbdError(
+            f"set {set_name!r} of task {task.name!r} is recorded, not synthesized",
+            file=task.file,
+            where=f"demonstrations.{set_name}",
+        )
+    seed = src.seed if seed is None else int(seed)
+    if scene is None:
+        scene = load_scene(scene_path(task.scene_of(set_name)))
+    return synthesize_demo(
+        task,
+        src.script,
+        np.random.default_rng([seed, i]),
+        set_name=set_name,
+        demo_id=demo_id or f"demo_{i:03d}",
+        seed=[seed, i],
+        scene=scene,
+        mistakes=0.0 if (i == 0 or careful) else src.mistakes,
+        duration_scale=src.duration_scale if duration_scale is None else float(duration_scale),
+        mistake=mistake,
+    )
+
+
 def synthesize(
     task: Task,
     set_name: str,
@@ -437,17 +503,8 @@ def synthesize(
     for i, demo_id in enumerate(ids):
         if only is not None and demo_id not in only:
             continue
-        rng = np.random.default_rng([seed, i])
-        demo = synthesize_demo(
-            task,
-            src.script,
-            rng,
-            set_name=set_name,
-            demo_id=demo_id,
-            seed=[seed, i],
-            scene=scene,
-            mistakes=src.mistakes,
-            duration_scale=scale,
+        demo = synthesize_set_demo(
+            task, set_name, i, seed=seed, scene=scene, duration_scale=scale, demo_id=demo_id
         )
         paths.append(write_demo(demo, out / f"{demo_id}.mcap"))
         if progress is not None:

@@ -36,6 +36,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.spatial.transform import Rotation
 
+from pbd._atomic import write_text_atomic
 from pbd._errors import ValidationError
 from pbd.world._geometry import Shape
 from pbd.world._kinematics import Kinematics
@@ -48,7 +49,6 @@ from pbd.world._urdf_gen import (
     finger_specs,
     mirror_specs,
     urdf_from_specs,
-    write_text_atomic,
 )
 
 FINGERS: tuple[str, ...] = ("thumb", "index", "middle", "ring", "little")

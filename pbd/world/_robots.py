@@ -23,10 +23,24 @@ directory (``$PBD_CACHE_DIR`` or ``~/.cache/pbd``, file name keyed by content ha
 mesh paths and continuous joints turned into revolute joints with limits ``±continuous_limit``
 (default pi), so that every joint has one coordinate in Pinocchio and pybullet alike.
 
-Self-collision: link pairs that touch by construction are excluded: each link with geometry and
-its nearest ancestor with geometry, links rigidly joined by fixed joints, pairs that overlap at the
-home configuration (so home must be a sensible, open-handed pose), and the SRDF's
-``disable_collisions`` pairs when the YAML names an SRDF.
+Self-collision (:attr:`Robot.adjacent_pairs`, the pairs *not* checked; the reason per pair in
+:attr:`Robot.disabled_collisions`) is decided as MoveIt's Setup Assistant builds its allowed
+collision matrix (``compute_default_collisions``), over the links with geometry:
+
+* ``adjacent``: joined by one joint, or by a chain of links without geometry
+  (:func:`~pbd.world._urdf_gen.connected_link_pairs`);
+* ``default``: overlapping at the home configuration (so home must be a sensible, open-handed
+  pose);
+* ``always``: in collision in more than 95 % of a batch of 200 seeded uniform random
+  configurations (all joints within their limits), batches repeated until one disables no new
+  pair (at most :data:`ALWAYS_MAX_BATCHES`);
+* ``srdf``: the SRDF's ``disable_collisions`` pairs when the YAML names one.
+
+Pairs never seen in collision stay checked (MoveIt's optional "never" step is not applied: a
+claim of absence from samples, and the broad phase makes such pairs cheap). So the pairs that can
+collide are checked: links two or more joints apart on one arm (iiwa links 1-3, 2-4, 3-5 do
+collide near the joint limits with the fitted capsules), the hand against its own upper arm, one
+arm against the other and every link against the torso.
 """
 
 from __future__ import annotations
@@ -38,7 +52,7 @@ import os
 import site
 import sys
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
 from types import MappingProxyType
@@ -46,20 +60,24 @@ from typing import Any
 
 import jsonschema
 import numpy as np
-import trimesh
 import yaml
 from numpy.typing import NDArray
 
+from pbd._atomic import write_text_atomic
 from pbd._errors import SchemaError, ValidationError
 from pbd.spatial import transform_from_pose
 from pbd.world._geometry import Shape
 from pbd.world._kinematics import Kinematics
-from pbd.world._urdf_gen import adjacent_link_pairs, parse_collision_shapes, write_text_atomic
+from pbd.world._urdf_gen import connected_link_pairs, parse_collision_shapes
 
 _REPO = Path(__file__).resolve().parents[2]
 ROBOTS_DIR = _REPO / "workflows" / "robots"
 _SCHEMA = _REPO / "schemas" / "robot.schema.json"
 SIDES = ("left", "right")
+ALWAYS_FRACTION = 0.95
+ALWAYS_BATCH = 200
+ALWAYS_MAX_BATCHES = 10
+ALWAYS_SEED = 0
 
 
 @dataclass(frozen=True, eq=False)
@@ -99,11 +117,14 @@ class Robot:
     link_shapes : mapping of str -> tuple of Shape
         Collision geometry per link in the link frame (empty tuple if none).
     adjacent_pairs : frozenset of tuple of str
-        Sorted link pairs excluded from self-collision checks.
+        Sorted link pairs excluded from self-collision checks (module notes).
     home : ndarray, shape (dof,)
         Home configuration.
     source : Path
         The robot YAML file.
+    disabled_collisions : mapping of (str, str) -> str
+        Why each pair of ``adjacent_pairs`` is excluded: ``"adjacent"``, ``"default"``,
+        ``"always"`` or ``"srdf"`` (the first reason that applies, in that order).
     """
 
     name: str
@@ -121,6 +142,7 @@ class Robot:
     adjacent_pairs: frozenset[tuple[str, str]]
     home: NDArray[np.float64]
     source: Path
+    disabled_collisions: MappingProxyType = field(default_factory=lambda: MappingProxyType({}))
 
     @property
     def dof(self) -> int:
@@ -246,25 +268,55 @@ def _srdf_pairs(path: Path) -> set[tuple[str, str]]:
     return pairs
 
 
-def _colliding_pairs(
-    poses: dict[str, NDArray[np.float64]], shapes: dict[str, tuple[Shape, ...]]
-) -> set[tuple[str, str]]:
-    """Link pairs that overlap at the home configuration (MoveIt's "default" pairs).
+def _sorted(a: str, b: str) -> tuple[str, str]:
+    return (a, b) if a < b else (b, a)
 
-    They overlap by construction (e.g. the fitted iiwa capsules of links 5 and 7 at any wrist
-    angle near zero), so checking them would reject every configuration near home.
-    """
-    cm = trimesh.collision.CollisionManager()
-    for link, ss in shapes.items():
-        for k, s in enumerate(ss):
-            cm.add_object(f"{link}#{k}", s.to_trimesh(), transform=poses[link])
-    _, names = cm.in_collision_internal(return_names=True)
-    out = set()
-    for a, b in names:
-        la, lb = a.rsplit("#", 1)[0], b.rsplit("#", 1)[0]
-        if la != lb:
-            out.add((la, lb) if la < lb else (lb, la))
-    return out
+
+def _disabled_collisions(
+    kin: Kinematics,
+    shapes: dict[str, tuple[Shape, ...]],
+    parents: dict[str, str | None],
+    home: NDArray[np.float64],
+    srdf_pairs: set[tuple[str, str]],
+    *,
+    seed: int = ALWAYS_SEED,
+) -> dict[tuple[str, str], str]:
+    """The pairs excluded from self-collision checks and why (module notes; MoveIt's
+    ``compute_default_collisions``: adjacent, default, always)."""
+    from pbd.world._collision import CollisionWorld  # _collision imports nothing of ours
+
+    links = [n for n in parents if shapes.get(n)]
+    reasons: dict[tuple[str, str], str] = {}
+    for p in connected_link_pairs(parents, shapes):
+        reasons.setdefault(p, "adjacent")
+    world = CollisionWorld()
+    world.add_robot({n: shapes[n] for n in links}, reasons)
+
+    def colliding(q: NDArray[np.float64]) -> list[tuple[str, str]]:
+        world.set_poses(kin.fk(q, links))
+        return [_sorted(a, b) for a, b in world.self_collision()]
+
+    # Default: overlap at home by construction (e.g. the fitted iiwa capsules of links 5 and 7
+    # near a straight wrist), so checking them would reject every configuration near home.
+    for p in colliding(home):
+        reasons.setdefault(p, "default")
+    world.allow(list(reasons))
+    rng = np.random.default_rng(seed)
+    for _ in range(ALWAYS_MAX_BATCHES):
+        Q = rng.uniform(kin.lower, kin.upper, size=(ALWAYS_BATCH, kin.dof))
+        counts: dict[tuple[str, str], int] = {}
+        for q in Q:
+            for p in colliding(q):
+                counts[p] = counts.get(p, 0) + 1
+        new = [p for p, c in counts.items() if c > ALWAYS_FRACTION * ALWAYS_BATCH]
+        if not new:
+            break
+        for p in new:
+            reasons.setdefault(p, "always")
+        world.allow(new)
+    for p in srdf_pairs:
+        reasons.setdefault(p, "srdf")
+    return reasons
 
 
 def _path_joints(
@@ -311,12 +363,10 @@ def _load(path: Path) -> Robot:
     root = ET.fromstring(text)
     parents: dict[str, str | None] = {str(lk.get("name")): None for lk in root.findall("link")}
     joint_of: dict[str, str] = {}
-    fixed: dict[str, bool] = {}
     for j in root.findall("joint"):
         c = str(j.find("child").get("link"))  # type: ignore[union-attr]
         parents[c] = str(j.find("parent").get("link"))  # type: ignore[union-attr]
         joint_of[c] = str(j.get("name"))
-        fixed[c] = j.get("type") == "fixed"
 
     frames: dict[str, RobotFrame] = {}
     for fname, f in doc.get("frames", {}).items():
@@ -367,11 +417,11 @@ def _load(path: Path) -> Robot:
     home = np.clip(home, kin.lower, kin.upper)
 
     shapes = parse_collision_shapes(urdf, package_dirs)
-    pairs = adjacent_link_pairs(parents, fixed, shapes)
-    pairs |= _colliding_pairs(kin.fk(home, list(parents)), shapes)
     srdf = doc["urdf"].get("srdf")
-    if srdf:
-        pairs |= _srdf_pairs(example_robot_data_dir() / "example-robot-data" / srdf)
+    srdf_pairs = (
+        _srdf_pairs(example_robot_data_dir() / "example-robot-data" / srdf) if srdf else set()
+    )
+    disabled = _disabled_collisions(kin, shapes, parents, home, srdf_pairs)
     return Robot(
         name=name,
         urdf_path=urdf,
@@ -385,9 +435,10 @@ def _load(path: Path) -> Robot:
         link_names=tuple(parents),
         link_parents=MappingProxyType(parents),
         link_shapes=MappingProxyType(shapes),
-        adjacent_pairs=frozenset(pairs),
+        adjacent_pairs=frozenset(disabled),
         home=_frozen(home),
         source=path,
+        disabled_collisions=MappingProxyType(disabled),
     )
 
 

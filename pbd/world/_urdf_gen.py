@@ -17,8 +17,6 @@ Choices written down here:
 from __future__ import annotations
 
 import math
-import os
-import tempfile
 import warnings
 import xml.etree.ElementTree as ET
 from collections.abc import Iterable, Sequence
@@ -415,6 +413,39 @@ def parse_collision_shapes(
     return out
 
 
+def connected_link_pairs(
+    parents: dict[str, str | None], shapes: dict[str, tuple[Shape, ...]]
+) -> set[tuple[str, str]]:
+    """Sorted link pairs with geometry joined by one joint or by a chain of links without
+    geometry (MoveIt Setup Assistant's "adjacent" pairs, of any joint type).
+
+    Unlike :func:`adjacent_link_pairs`, two links fixed to a common parent that has geometry
+    (e.g. both arm mounts on the torso) are not adjacent: whether they touch is left to the
+    default-configuration and random-sampling tests.
+    """
+    nbrs: dict[str, set[str]] = {link: set() for link in parents}
+    for link, p in parents.items():
+        if p is not None:
+            nbrs[link].add(p)
+            nbrs.setdefault(p, set()).add(link)
+    pairs: set[tuple[str, str]] = set()
+    for a in parents:
+        if not shapes.get(a):
+            continue
+        # Walk through geometry-less links only; stop at the first link with geometry.
+        seen, stack = {a}, list(nbrs[a])
+        while stack:
+            b = stack.pop()
+            if b in seen:
+                continue
+            seen.add(b)
+            if shapes.get(b):
+                pairs.add((a, b) if a < b else (b, a))
+            else:
+                stack.extend(nbrs[b])
+    return pairs
+
+
 def adjacent_link_pairs(
     parents: dict[str, str | None],
     fixed_to_parent: dict[str, bool],
@@ -459,20 +490,3 @@ def adjacent_link_pairs(
             for b in members.get(group[p], []):
                 add(link, b)
     return pairs
-
-
-def write_text_atomic(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file in the same directory and a rename."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-        # mkstemp creates 0600 files; keep an existing file's mode, else make it world-readable.
-        os.chmod(tmp, path.stat().st_mode & 0o777 if path.exists() else 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise

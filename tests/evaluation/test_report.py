@@ -57,7 +57,7 @@ def test_report_lists_demos_counts_and_thesis_numbers(tmp_path, learned):
     for d in seg.demos:
         assert f"| {d.demo_id} | yes |" in text
     assert f"| **total** | {total} |" in text
-    assert "| thesis | 170 |" in text and f"| pbd | {total} |" in text
+    assert "| thesis | 174 |" in text and f"| pbd | {total} |" in text
     assert "![segmentation](figures/segmentation.png)" in text
     assert "- a note" in text
     assert _is_picture(fig)

@@ -264,9 +264,14 @@ def test_rules_of_constraint_set_1(model1):
     cart = [c for c in transport.constraints if c.kind in CARTESIAN_TYPES]
     assert all(c.frames[0].startswith("box/") for c in cart)
     assert any(f.startswith("start@n2/box") for c in cart for f in c.frames)
-    assert "n2->n3.position.box/bottom.plate/center.plate/center" in {c.id for c in cart}
-    # Order 3: a position relative to the plate in the world's orientation.
-    assert "n2->n3.position.box/bottom.plate/center.world" in {c.id for c in cart}
+    # The box does not turn while carried, so its frames' positions relative to the plate
+    # differ by constants: one of them stands for all (equivalent candidates are dropped).
+    rel_plate = [c for c in cart if c.kind == "position" and c.frames[1:] == ("plate/center",) * 2]
+    assert len(rel_plate) == 1 and rel_plate[0].frames[0].startswith("box/")
+    assert report.removed_equivalent > 0
+    # Order 3 ("static"): positions expressed in a third frame, the world or a static object.
+    order3 = [c for c in cart if c.kind == "position" and c.frames[2] not in c.frames[:2]]
+    assert order3 and all(c.frames[2] in ("world", "table", "plate") for c in order3)
     # Set 1 has no fingertip or force constraints, and contact constraints only between objects.
     for c in graph.iter_constraints():
         assert not any(f.endswith((".tip", ".force")) for f in c.frames), c.id
@@ -422,7 +427,7 @@ def test_stage_writes_and_refuses_hand_edited_model(tmp_path, pick_place):
     out = tmp_path / "models" / "preliminary.yaml"
     summary = run(paths, seg_path, cf_path, task_path, out, progress=False)
     assert summary["nodes"] == 6 and summary["arcs"] == 5
-    assert summary["constraints"] == sum(summary["counts"].values()) > 100
+    assert summary["constraints"] == sum(summary["counts"].values()) > 50
     g = load_graph(out)
     prov = g.provenance
     assert prov.stage == "deduce" and prov.params["order3"] == "none"

@@ -19,6 +19,9 @@ KNOWN = {
     "bottle_in_fridge": "released fingers open into the fridge door",
     "lift_spoon": "pressing with the relaxed posture curls the other fingers into the table",
 }
+#: Known problems that demo 0 happens to stay within the tolerance of (not strict): lift_spoon's
+#: index enters the table by 0.95 mm in demo 0, by 1.6-2.4 mm in demos 1-3.
+FLAKY = {"lift_spoon"}
 STEP = 0.05  # s
 
 
@@ -26,7 +29,9 @@ def _params() -> list:
     return [
         pytest.param(
             name,
-            marks=[pytest.mark.xfail(reason=KNOWN[name], strict=True)] if name in KNOWN else [],
+            marks=[pytest.mark.xfail(reason=KNOWN[name], strict=name not in FLAKY)]
+            if name in KNOWN
+            else [],
             id=name,
         )
         for name in list_tasks()
