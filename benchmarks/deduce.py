@@ -9,8 +9,10 @@ contact frames of :func:`pbd.learning.learn_contact_frames`:
    and by segment label, next to the thesis's initial counts (Table 5.7, §5.5.2: pour-in 174,
    pressing a key 362, lifting a spoon 140).
 2. ``fits``: the default bag of algorithms (:data:`pbd.learning.DEFAULT_KINDS`) on a sample of
-   the constraint value sets of one model: seconds per fit and the kind that won, per
-   constraint type; the full default-bag deduction time is extrapolated from it.
+   the constraint value sets of one model, as the deduction fits it (sector kinds screened,
+   the best one refined: ``_fit_region``) and exhaustively (every kind at full effort,
+   ``fit_best``): seconds, winner and area of both, per constraint type; the default-bag
+   deduction time is extrapolated from the screened fits.
 
 Usage::
 
@@ -36,7 +38,9 @@ from pbd.learning import (
     prepare_demos,
     synthetic_pick_place,
 )
+from pbd.learning._deduce import _fit_region
 from pbd.regions import fit_best
+from pbd.regions import from_dict as region_from_dict
 
 FAST = {k: ("hypercube", "convex_hull") for k in DEFAULT_KINDS}
 THESIS = {"pour_in (set 1)": 174, "press_key (set 2)": 362, "lift_spoon (set 2)": 140}
@@ -75,6 +79,7 @@ def main() -> None:
                 **{f"type:{k}": v for k, v in rep.counts.items()},
                 **{f"label:{k}": v for k, v in rep.counts_by_label.items()},
                 "removed_trivial": rep.removed_trivial,
+                "removed_equivalent": rep.removed_equivalent,
             }
             rows.append(row)
             print(row)
@@ -110,15 +115,21 @@ def main() -> None:
             )
             vals = vals[np.all(np.isfinite(vals), axis=1)]
             t = time.perf_counter()
-            r = fit_best(vals, kinds=DEFAULT_KINDS[kind])
+            r = region_from_dict(_fit_region(vals, DEFAULT_KINDS[kind], {}))
+            dt = time.perf_counter() - t
+            t = time.perf_counter()
+            full = fit_best(vals, kinds=DEFAULT_KINDS[kind])
             fit_rows.append(
                 {
                     "type": kind,
                     "constraint": loc.constraint.id,
                     "points": vals.shape[0],
-                    "seconds": round(time.perf_counter() - t, 4),
+                    "seconds": round(dt, 4),
                     "winner": r.kind,
                     "area": r.surface_area(),
+                    "seconds_exhaustive": round(time.perf_counter() - t, 4),
+                    "winner_exhaustive": full.kind,
+                    "area_ratio": r.surface_area() / max(full.surface_area(), 1e-300),
                 }
             )
             print(fit_rows[-1])
@@ -130,6 +141,11 @@ def main() -> None:
     print(f"default-bag fit seconds per constraint by type: {mean.round(3).to_dict()}")
     print(f"extrapolated default-bag fit time for {sum(counts.values())} constraints: {est:.0f} s")
     print(f"winners: {fits.groupby(['type', 'winner']).size().to_dict()}")
+    speed = fits["seconds"].sum() / fits["seconds_exhaustive"].sum()
+    print(
+        f"screened / exhaustive: time {speed:.2f}, area ratio median "
+        f"{fits['area_ratio'].median():.3f} max {fits['area_ratio'].max():.3f}"
+    )
 
 
 if __name__ == "__main__":

@@ -29,12 +29,26 @@ from pbd._errors import PbdError
 from pbd.evaluation import plot_regions, plot_segmentation, write_task_report
 from pbd.graph import load_graph
 from pbd.io import read_derived
-from pbd.learning import build_demo_world, demo_scene, load_segmentation
+from pbd.learning import build_demo_world, demo_scene, load_segmentation, object_shapes
+from pbd.spatial import transform_points
 
 
-def _frame_poses_at_nodes(graph: Any, derived: Any, demo_id: str, seg: Any, sides) -> dict:
-    """World poses ``"<node>|<frame>"`` -> (4, 4) of every e2/e3 of the model in one demo."""
+def _frame_poses_at_nodes(
+    graph: Any, derived: Any, demo_id: str, seg: Any, sides
+) -> tuple[dict, dict]:
+    """World poses ``"<node>|<frame>"`` -> (4, 4) of every e2/e3 of the model in one demo, and
+    points on every scene object at the demo's start (for context in the picture)."""
     world = build_demo_world(derived, demo_id=demo_id, scene=demo_scene(derived), sides=sides)
+    objects: dict[str, np.ndarray] = {}
+    rng = np.random.default_rng(0)
+    for inst in world.scene.names:
+        T = world.state.frame_poses(inst)[0]
+        pts = [
+            transform_points(T, sh.to_trimesh().sample(150, seed=rng))
+            for sh in object_shapes(world.scene, inst)
+        ]
+        if pts:
+            objects[inst] = np.vstack(pts)
     points = next(d for d in seg.demos if d.demo_id == demo_id).points
     order = graph.topological_order()
     node_time = {nid: points[min(i, len(points) - 1)].t_avg for i, nid in enumerate(order)}
@@ -58,7 +72,7 @@ def _frame_poses_at_nodes(graph: Any, derived: Any, demo_id: str, seg: Any, side
                     out[key] = world.state.frame_poses(f)[k]
                 except PbdError:
                     pass
-    return out
+    return out, objects
 
 
 def run(
@@ -85,8 +99,8 @@ def run(
     if accepted:
         d0 = accepted[0]
         present = tuple(s for s in sides if s in demos[d0].synced.wrists)
-        poses = _frame_poses_at_nodes(graph, demos[d0], d0, seg, present)
-        figures.append(plot_regions(graph, poses, figdir / "regions.png"))
+        poses, objects = _frame_poses_at_nodes(graph, demos[d0], d0, seg, present)
+        figures.append(plot_regions(graph, poses, figdir / "regions.png", object_points=objects))
     return write_task_report(
         task,
         out,

@@ -26,6 +26,7 @@ import pbd
 from pbd._errors import PbdError
 from pbd.io import read_derived
 from pbd.learning import SegmentationResult, Segmenter, save_segmentation
+from pbd.tasks import load_task
 
 log = logging.getLogger("stages.segment")
 
@@ -104,12 +105,16 @@ def _parse_param(text: str) -> tuple[str, Any]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``python -m stages.segment IN.mcap... --out segmentation.yaml [--param key=value]``."""
+    """``python -m stages.segment IN.mcap... --out segmentation.yaml [--task TASK.yaml]
+    [--param key=value]`` (``--param`` overrides the task file)."""
     ap = argparse.ArgumentParser(
         prog="python -m stages.segment", description=__doc__.split("\n")[0]
     )
     ap.add_argument("inputs", nargs="*", metavar="IN.mcap")
     ap.add_argument("--out", required=True, metavar="segmentation.yaml")
+    ap.add_argument(
+        "--task", metavar="TASK.yaml", help="take the Segmenter parameters from its `segment:` key"
+    )
     ap.add_argument(
         "--param",
         action="append",
@@ -120,7 +125,8 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     logging.basicConfig(level=logging.INFO, format="%(levelname)s %(name)s: %(message)s")
     try:
-        res = run(args.inputs, args.out, dict(args.param))
+        params = dict(load_task(args.task).segment) if args.task else {}
+        res = run(args.inputs, args.out, {**params, **dict(args.param)})
     except PbdError as exc:
         print(f"segment: {exc}", file=sys.stderr)
         return 1

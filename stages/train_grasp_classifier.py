@@ -16,7 +16,6 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-import tempfile
 import time
 from pathlib import Path
 from typing import Any
@@ -25,22 +24,11 @@ import numpy as np
 import pandas as pd
 from sklearn.metrics import confusion_matrix
 
+from pbd._atomic import write_text_atomic
 from pbd._errors import PbdError
 from pbd.learning import GraspClassifier, synthesize_postures
 
 DEFAULT_OUT = Path("results/grasp_classifier/model.npz")
-
-
-def _write_atomic(path: Path, text: str) -> None:
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w") as f:
-            f.write(text)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def run(
@@ -89,7 +77,7 @@ def run(
     }
     clf.save(out, extra={"synthesis": synth, "heldout_accuracy": acc})
     conf_path = out.parent / "confusion.csv"
-    _write_atomic(conf_path, pd.DataFrame(cm, index=labels, columns=labels).to_csv())
+    write_text_atomic(conf_path, pd.DataFrame(cm, index=labels, columns=labels).to_csv())
     rows = "\n".join(f"| {c} | {recall[c] * 100:.1f} |" for c in labels)
     report = (
         "# Grasp classifier (thesis §4.1.2)\n\n"
@@ -102,7 +90,7 @@ def run(
         f"Confusion matrix (rows true, columns predicted): `{conf_path.name}`.\n"
     )
     report_path = out.parent / "report.md"
-    _write_atomic(report_path, report)
+    write_text_atomic(report_path, report)
     return {
         "accuracy": acc,
         "classes": labels,

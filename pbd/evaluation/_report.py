@@ -293,6 +293,27 @@ def write_task_report(
         ),
         "",
     ]
+    if deduce_summary:
+        removed = deduce_summary.get("removed") or {}
+        if removed:
+            parts += [
+                f"Candidates removed before fitting: {removed.get('trivial', 0)} with all "
+                f"frames on one rigid body (always obeyed), {removed.get('equivalent', 0)} "
+                "equivalent to a kept one (same values on every training step up to a constant "
+                "offset: frames of one body with the same axes).",
+                "",
+            ]
+        if deduce_summary.get("training_violations") is not None:
+            n_bad = int(deduce_summary["training_violations"])
+            demos = len(deduce_summary.get("demos", []))
+            parts += [
+                f"Training re-check: every learned constraint re-evaluated on every training "
+                f"demonstration's window ({demos} demos): **{n_bad} violations**.",
+                "",
+            ]
+            parts += [f"- {v}" for v in deduce_summary.get("violations", [])[:10]]
+            if deduce_summary.get("violations"):
+                parts += [""]
     if deduce_summary and deduce_summary.get("notes"):
         parts += ["Notes from deduction:", ""]
         parts += [f"- {n}" for n in deduce_summary["notes"]] + [""]

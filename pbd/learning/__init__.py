@@ -100,6 +100,7 @@ from pbd.learning._deduce_state import (  # noqa: E402
     build_demo_world,
     demo_scene,
     hand_body_frame,
+    object_shapes,
     start_frame_id,
 )
 from pbd.learning._deduce_synth import synthetic_pick_place  # noqa: E402
@@ -126,6 +127,7 @@ __all__ += [
     "HandObservation",
     "SegmentLabel",
     "as_contact_frame_specs",
+    "object_shapes",
     "build_demo_world",
     "deduce",
     "deduce_with_report",

@@ -70,6 +70,7 @@ __all__ = [
     "hand_body_side_finger",
     "hand_model",
     "is_hand_body",
+    "object_shapes",
     "start_frame_id",
 ]
 
@@ -166,7 +167,7 @@ def demo_scene(derived: DerivedStreams, fallback: str | Path | None = None) -> S
     return load_scene(fallback)
 
 
-def _object_shapes(scene: Scene, name: str) -> tuple[Shape, ...]:
+def object_shapes(scene: Scene, name: str) -> tuple[Shape, ...]:
     """Geometry of a scene instance in its object frame (links at the scene's joint values)."""
     model = scene.models[name]
     if not model.articulated:
@@ -310,7 +311,7 @@ class DemoWorld:
             world.add_body(name, hand.link_shapes[name], T)
         out: dict[str, float] = {}
         for inst in self.scene.names:
-            shapes = _object_shapes(self.scene, inst)
+            shapes = object_shapes(self.scene, inst)
             if not shapes:
                 continue
             world.add_body(inst, shapes, self.state.frame_poses(inst)[step])
@@ -343,7 +344,7 @@ class DemoWorld:
                 if f"{model.name}/com" in model.frames
                 else np.zeros(3)
             )
-            length = max_radius(_object_shapes(self.scene, obj), com_local)
+            length = max_radius(object_shapes(self.scene, obj), com_local)
             for k in np.unique(steps):
                 lo, hi = np.searchsorted(c.step, [k, k + 1])
                 rows = [

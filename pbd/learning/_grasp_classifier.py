@@ -45,6 +45,7 @@ from sklearn.pipeline import Pipeline
 from sklearn.preprocessing import StandardScaler
 from sklearn.svm import SVC
 
+from pbd._atomic import write_text_atomic
 from pbd._errors import PbdError
 from pbd.world import POSTURES, HumanHand
 
@@ -269,7 +270,7 @@ class GraspClassifier(ClassifierMixin, BaseEstimator):
             "sklearn": sklearn.__version__,
             **dict(extra or {}),
         }
-        _write_text_atomic(_sidecar(path), json.dumps(side, indent=2, sort_keys=True) + "\n")
+        write_text_atomic(_sidecar(path), json.dumps(side, indent=2, sort_keys=True) + "\n")
         return path
 
     @classmethod
@@ -305,15 +306,3 @@ class GraspClassifier(ClassifierMixin, BaseEstimator):
 
 def _sidecar(path: Path) -> Path:
     return path.with_suffix(".json")
-
-
-def _write_text_atomic(path: Path, text: str) -> None:
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w") as f:
-            f.write(text)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise

@@ -6,7 +6,6 @@ from __future__ import annotations
 import functools
 import json
 import os
-import tempfile
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -15,6 +14,7 @@ import yaml
 from jsonschema import Draft202012Validator
 from jsonschema.exceptions import best_match
 
+from pbd._atomic import write_text_atomic
 from pbd._errors import PbdError, SchemaError
 from pbd.learning._contact_frames import ContactFrameSet
 from pbd.learning._segment import SegmentationResult
@@ -51,15 +51,9 @@ def validate_document(doc: Any, schema: str, file: str | None = None) -> None:
 def _write_yaml(doc: Mapping[str, Any], path: str | os.PathLike[str], schema: str) -> None:
     path = Path(path)
     validate_document(doc, schema, str(path))
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w") as f:
-            yaml.safe_dump(dict(doc), f, sort_keys=False, default_flow_style=None, width=100)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    write_text_atomic(
+        path, yaml.safe_dump(dict(doc), sort_keys=False, default_flow_style=None, width=100)
+    )
 
 
 def save_segmentation(

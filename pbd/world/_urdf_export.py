@@ -19,7 +19,6 @@ a complete export.
 from __future__ import annotations
 
 import os
-import tempfile
 from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
@@ -28,6 +27,7 @@ import trimesh
 from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
+from pbd._atomic import write_bytes_atomic
 from pbd.world._geometry import Shape
 from pbd.world._objects import ObjectLink, ObjectModel
 
@@ -47,17 +47,6 @@ def _vec(v: NDArray[np.float64] | list[float] | tuple[float, ...]) -> str:
 def _origin(T: NDArray[np.float64]) -> str:
     rpy = Rotation.from_matrix(np.asarray(T)[:3, :3]).as_euler("xyz")
     return f'<origin xyz="{_vec(T[:3, 3])}" rpy="{_vec(rpy)}"/>'
-
-
-def _write_atomic(path: Path, data: bytes) -> None:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def _geometry(shape: Shape, mesh_file: str | None) -> str:
@@ -90,7 +79,7 @@ def _mesh_file(shape: Shape, out: Path, name: str) -> str | None:
         include_texture=False,
         header=None,
     )
-    _write_atomic(out / name, text.encode())
+    write_bytes_atomic(out / name, text.encode())
     return name
 
 
@@ -168,5 +157,5 @@ def export_urdf(model: ObjectModel, directory: str | os.PathLike[str]) -> Path:
             f"  </joint>\n"
         )
     parts.append("</robot>\n")
-    _write_atomic(urdf_path, "".join(parts).encode())
+    write_bytes_atomic(urdf_path, "".join(parts).encode())
     return urdf_path

@@ -129,3 +129,36 @@ def test_cached_state_looks_each_frame_up_once():
     np.testing.assert_array_equal(c.joint_values(["j1", "j2"]), inner.joint_values(["j1", "j2"]))
     with pytest.raises(PbdError, match="nowhere"):
         c.frame_poses("nowhere")
+
+
+def test_subset_equals_a_state_built_from_the_rows():
+    rng = np.random.default_rng(3)
+    n = 12
+    full = ArrayWorldState(
+        poses={"a": random_transform(rng, n), "static": np.eye(4)},
+        joints={"j": rng.normal(size=n)},
+        forces={"f": rng.normal(size=(n, 3))},
+        contacts={("a", "b"): ContactQuery(rng.normal(size=(n, 3)), rng.normal(size=(n, 3)))},
+        collisions={("b", "a"): rng.random(n) > 0.5},
+        grasp_qualities={("a", "right"): rng.random(n)},
+        times=np.arange(n) * 0.1,
+    )
+    ix = np.array([0, 3, 4, 11])
+    sub = full.subset(ix)
+    assert sub.n == 4
+    np.testing.assert_array_equal(sub.frame_poses("a"), full.frame_poses("a")[ix])
+    np.testing.assert_array_equal(sub.frame_poses("static"), np.broadcast_to(np.eye(4), (4, 4, 4)))
+    np.testing.assert_array_equal(sub.joint_values(["j"])[:, 0], full.joints["j"][ix])
+    np.testing.assert_array_equal(sub.force("f"), full.force("f")[ix])
+    np.testing.assert_array_equal(
+        sub.contact("a", "b").distance, full.contacts[("a", "b")].distance[ix]
+    )
+    np.testing.assert_array_equal(sub.collision(["a", "b"]), full.collision(["a", "b"])[ix])
+    np.testing.assert_array_equal(
+        sub.grasp_quality("a", "right"), full.grasp_quality("a", "right")[ix]
+    )
+    np.testing.assert_array_equal(sub.time, full.time[ix])
+    with pytest.raises(ValueError):
+        sub.poses["a"][0, 0, 0] = 1.0  # rows are read-only like the state they come from
+    with pytest.raises(ValueError, match="shape"):
+        full.subset(np.zeros((2, 2), dtype=int))

@@ -47,7 +47,14 @@ def test_report_lists_demos_counts_and_thesis_numbers(tmp_path, learned):
         segmentation=seg,
         graph=graph,
         model_path="models/pp/preliminary.yaml",
-        deduce_summary={"counts_by_label": report.counts_by_label, "notes": ["a note"]},
+        deduce_summary={
+            "counts_by_label": report.counts_by_label,
+            "notes": ["a note"],
+            "removed": {"trivial": 7, "equivalent": 11},
+            "training_violations": 1,
+            "violations": ["demo_000: n1.position.x: 1 of 10 steps outside (max distance 0.001)"],
+            "demos": ["demo_000", "demo_001"],
+        },
         figures=[fig],
     )
     text = out.markdown.read_text()
@@ -60,6 +67,8 @@ def test_report_lists_demos_counts_and_thesis_numbers(tmp_path, learned):
     assert "| thesis | 174 |" in text and f"| pbd | {total} |" in text
     assert "![segmentation](figures/segmentation.png)" in text
     assert "- a note" in text
+    assert "7 with all frames on one rigid body" in text and "11 equivalent" in text
+    assert "(2 demos): **1 violations**" in text and "- demo_000: n1.position.x" in text
     assert _is_picture(fig)
     # atomic write: no temporary files left beside the outputs
     assert sorted(p.name for p in tmp_path.iterdir()) == ["figures", "report.md"]

@@ -1,0 +1,73 @@
+"""Pieces of the deduction: motion detection under tracker noise, screened region fits."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from pbd.learning._deduce import REFINE_RATIO, _fit_region
+from pbd.learning._deduce_state import pose_change, smoothing_width
+from pbd.regions import fit_best
+from pbd.regions import from_dict as region_from_dict
+from pbd.spatial import matrix_from_rotvec
+
+
+def _track(rng, n, motion=(0.0, 0.0, 0.0), turn=0.0, pos_sigma=0.0015, rot_deg=0.5):
+    """A pose track at 100 Hz with vision-like noise held at 15 Hz (§4.1.1)."""
+    s = np.linspace(0.0, 1.0, n)
+    motion, rot_sigma = np.asarray(motion, dtype=float), np.deg2rad(rot_deg)
+    T = np.tile(np.eye(4), (n, 1, 1))
+    held = np.repeat(np.arange(0, n, 7), 7)[:n]  # sample-and-hold of a 15 Hz camera
+    dp = rng.normal(0, pos_sigma, (n, 3))[held]
+    dr = rng.normal(0, rot_sigma, (n, 3))[held]
+    T[:, :3, 3] = s[:, None] * motion + dp
+    T[:, :3, :3] = matrix_from_rotvec(dr + np.outer(s, [0.0, 0.0, turn]))
+    return T
+
+
+def test_still_object_under_vision_noise_does_not_move():
+    rng = np.random.default_rng(0)
+    times = np.arange(2000) * 0.01
+    w = smoothing_width(times)
+    assert w == 50
+    dp, dr = pose_change(_track(rng, 2000), w)
+    assert dp < 0.005 and dr < 0.06
+    # The raw maximum would have called it moving.
+    raw_dp, _ = pose_change(_track(np.random.default_rng(0), 2000), 1)
+    assert raw_dp > dp
+
+
+@pytest.mark.parametrize(("motion", "turn"), [((0.02, 0.0, 0.0), 0.0), ((0.0, 0.0, 0.0), 0.2)])
+def test_moved_or_turned_object_moves(motion, turn):
+    rng = np.random.default_rng(1)
+    dp, dr = pose_change(_track(rng, 2000, np.array(motion), turn), 50)
+    assert dp > 0.005 or dr > 0.06
+    assert dp == pytest.approx(np.linalg.norm(motion), abs=0.004)
+    assert dr == pytest.approx(turn, abs=0.03)
+
+
+def test_static_pose_never_moves():
+    assert pose_change(np.eye(4), 10) == (0.0, 0.0)
+
+
+def _arc(rng, n=600):
+    t = rng.uniform(0.0, 2.0, n)
+    r = 0.3 + rng.uniform(0, 0.01, n)
+    return np.column_stack([r * np.cos(t), r * np.sin(t), rng.uniform(0, 0.02, n)])
+
+
+@pytest.mark.parametrize("shape", ["arc", "blob"])
+def test_screened_fit_holds_every_point_and_is_no_worse_than_the_hull(shape):
+    rng = np.random.default_rng(2)
+    P = _arc(rng) if shape == "arc" else rng.normal(0, 0.01, (600, 3))
+    kinds = ("box", "cylinder", "sphere", "cone", "convex_hull")
+    region = region_from_dict(_fit_region(P, kinds, {}))
+    assert np.all(region.contains(P))
+    hull = fit_best(P, kinds=("convex_hull",)).surface_area()
+    assert region.surface_area() <= hull * (1 + 1e-9)
+    if shape == "arc":
+        # A thin curved band: a cylinder sector is far smaller than its hull, and the screened
+        # search finds one within the refinement ratio of what a full fit finds.
+        full = fit_best(P, kinds=("cylinder",)).surface_area()
+        assert region.kind != "convex_hull"
+        assert region.surface_area() <= REFINE_RATIO * full
