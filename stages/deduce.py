@@ -41,7 +41,7 @@ import yaml
 from pbd._atomic import write_text_atomic
 from pbd._errors import PbdError
 from pbd.evaluation import THESIS_CONSTRAINT_COUNTS
-from pbd.graph import save_graph
+from pbd.graph import load_graph, save_graph
 from pbd.io import read_derived
 from pbd.learning import (
     deduce_with_report,
@@ -166,7 +166,8 @@ def run(
             params=dict(task.params.get("deduce", {}) or {}),
             scene_path=str(scene_path(task.scene)),
         )
-        violations = training_violations(graph, ds)
+        # Check the file as written (rounded hull points), not the in-memory graph.
+        violations = training_violations(load_graph(out_yaml), ds)
     summary = {
         "out": str(out_yaml),
         "task": task.name,

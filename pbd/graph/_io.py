@@ -29,7 +29,6 @@ import json
 import math
 import os
 import re
-import tempfile
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from functools import cache
@@ -42,6 +41,7 @@ import networkx as nx
 import numpy as np
 import yaml
 
+from pbd._atomic import write_text_atomic
 from pbd._errors import PbdError, SchemaError, ValidationError
 from pbd.constraints import constraint_from_dict
 from pbd.graph._model import Arc, Frame, Node, Provenance, StrategyGraph, default_arc_id
@@ -193,9 +193,31 @@ def _path_key(parts: Sequence[str | int]) -> tuple[tuple[int, int | str], ...]:
     return tuple((0, p) if isinstance(p, int) else (1, p) for p in parts)
 
 
+def _thin(x: Any, keep: int = 8) -> Any:
+    """``x`` with every long all-number array cut to its first ``keep`` rows.
+
+    jsonschema checks a learned model's million hull coordinates one by one (~20 s); an array
+    whose every leaf is an int or float passes the schema iff its first rows do, and the region
+    parsers check every value and shape after the schema anyway.
+    """
+    if isinstance(x, dict):
+        return {k: _thin(v, keep) for k, v in x.items()}
+    if isinstance(x, list):
+        if len(x) > keep:
+            try:
+                kind = np.asarray(x).dtype.kind
+            except ValueError:  # ragged: let the schema and the parser say where
+                kind = "O"
+            if kind in "fi":
+                return x[:keep]
+        return [_thin(v, keep) for v in x]
+    return x
+
+
 def _schema_errors(doc: Any, file: str) -> list[ErrorRecord]:
     errs = sorted(
-        _validator().iter_errors(doc), key=lambda e: (_path_key(list(e.absolute_path)), e.message)
+        _validator().iter_errors(_thin(doc)),
+        key=lambda e: (_path_key(list(e.absolute_path)), e.message),
     )
     return [
         ErrorRecord(file, yaml_path(list(e.absolute_path)), _short(e.message), "schema")
@@ -627,16 +649,4 @@ def save_graph(graph: StrategyGraph, path: str | os.PathLike[str]) -> None:
     errors = _schema_errors(doc, file)
     if errors:
         raise errors[0].to_error()
-    text = dump_document(doc)
-    directory = os.path.dirname(os.path.abspath(file))
-    fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=".yaml", dir=directory)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, file)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    write_text_atomic(file, dump_document(doc))

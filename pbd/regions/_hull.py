@@ -25,6 +25,8 @@ from pbd.regions._common import (
 )
 from pbd.spatial import check_points
 
+#: Decimals of the points in the dict form (1 µm, 1 µrad; see :meth:`ConvexHull.to_dict`).
+DICT_DECIMALS = 6
 _RANK_RTOL = 1e-9
 _CHUNK = 4096
 
@@ -384,7 +386,31 @@ class ConvexHull(Region):
         return 2 * self._vol_r if self.rank == k - 1 else 0.0
 
     def to_dict(self) -> dict[str, Any]:
-        return {"type": self.kind, "points": floats(self.points), "margin": float(self.margin)}
+        """Plain form with the points rounded to :data:`DICT_DECIMALS` decimals.
+
+        Learned hulls have ~100 vertices, and a model has a thousand hulls: 17 significant digits
+        would double the file for nothing. Where rounding moves a point, the margin grows by the
+        largest move, so the written region holds the exact one; rounding rounded points moves
+        nothing, so load/save round trips are byte-stable.
+        """
+        P = np.asarray(self.points, dtype=np.float64)
+        R = np.round(P, DICT_DECIMALS)
+        shift = float(np.max(np.linalg.norm(R - P, axis=1))) if P.size else 0.0
+        margin = self.margin
+        if shift > 1e-12:  # re-rounding rounded points moves them by ~1e-17 at most
+            margin += shift * (1 + 1e-9)
+        # Rounding can turn a vertex into an interior or coplanar point, and Qhull may call a
+        # vertex of a nearly flat cap coplanar once the points around it are gone; a reload
+        # keeps only the vertices it finds: write the fixpoint, so round trips are stable.
+        for _ in range(5):
+            try:
+                V = ConvexHull(R, margin).points
+            except ValueError:  # degenerate without margin: nothing to reduce
+                break
+            if V.shape[0] == R.shape[0]:
+                break
+            R = V
+        return {"type": self.kind, "points": floats(R), "margin": float(margin)}
 
     @classmethod
     def _from_dict(cls, d: dict[str, Any], path: str) -> ConvexHull:

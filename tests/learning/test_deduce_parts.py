@@ -64,7 +64,7 @@ def test_screened_fit_holds_every_point_and_is_no_worse_than_the_hull(shape):
     region = region_from_dict(_fit_region(P, kinds, {}))
     assert np.all(region.contains(P))
     hull = fit_best(P, kinds=("convex_hull",)).surface_area()
-    assert region.surface_area() <= hull * (1 + 1e-9)
+    assert region.surface_area() <= hull * (1 + 1e-3)  # the dict form rounds to 1 µm
     if shape == "arc":
         # A thin curved band: a cylinder sector is far smaller than its hull, and the screened
         # search finds one within the refinement ratio of what a full fit finds.
