@@ -142,9 +142,12 @@ def main() -> None:
     print(f"extrapolated default-bag fit time for {sum(counts.values())} constraints: {est:.0f} s")
     print(f"winners: {fits.groupby(['type', 'winner']).size().to_dict()}")
     speed = fits["seconds"].sum() / fits["seconds_exhaustive"].sum()
+    # Regions around (nearly) constant values have areas of 1e-17..1e-9: their ratios say
+    # nothing (the dict form's 1 µm rounding dominates); compare the others.
+    real = fits[fits["area"] / fits["area_ratio"] > 1e-8]
     print(
-        f"screened / exhaustive: time {speed:.2f}, area ratio median "
-        f"{fits['area_ratio'].median():.3f} max {fits['area_ratio'].max():.3f}"
+        f"screened / exhaustive: time {speed:.2f}; area ratio over {len(real)} non-degenerate "
+        f"regions: median {real['area_ratio'].median():.4f} max {real['area_ratio'].max():.4f}"
     )
 
 
