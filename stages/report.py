@@ -1,6 +1,6 @@
 """Stage ``report``: the per-task learning report ``results/<task>/report.md`` (DESIGN §5).
 
-Reads the segmentation, the preliminary model, the deduce summary and the derived
+Reads the segmentation, the preliminary model, the deduce summary, the plan summary and the derived
 demonstrations; writes the Markdown report with a segmentation plot (thesis Fig. 4.6) and the
 learned position regions drawn in the first accepted demonstration's scene (Fig. 4.13).
 ``run()`` is pure (files in, files out); ``python -m stages.report`` exposes it.
@@ -8,7 +8,11 @@ learned position regions drawn in the first accepted demonstration's scene (Fig.
 Command line::
 
     python -m stages.report --task pour_in --segmentation seg.yaml --model preliminary.yaml \\
-        [--summary summary.yaml] --out results/pour_in/report.md DERIVED.mcap...
+        [--summary summary.yaml] [--plan-summary plan/summary.yaml --plan-frames plan/frames] \\
+        --out results/pour_in/report.md DERIVED.mcap...
+
+With a plan summary the report ends with the plan (result, time, path re-check, physics replay,
+the MCAP to open in Foxglove, key frames).
 
 Errors print one line ``report: file: place: message`` and exit 1.
 """
@@ -26,7 +30,7 @@ import numpy as np
 import yaml
 
 from pbd._errors import PbdError
-from pbd.evaluation import plot_regions, plot_segmentation, write_task_report
+from pbd.evaluation import plan_section, plot_regions, plot_segmentation, write_task_report
 from pbd.graph import load_graph
 from pbd.io import read_derived
 from pbd.learning import build_demo_world, demo_scene, load_segmentation, object_shapes
@@ -84,8 +88,14 @@ def run(
     *,
     summary_yaml: str | os.PathLike[str] | None = None,
     sides: Sequence[str] = ("left", "right"),
+    plan_summary: str | os.PathLike[str] | None = None,
+    plan_frames: str | os.PathLike[str] | None = None,
 ) -> Path:
-    """Write the report and its figures (next to it, ``<out dir>/figures/``)."""
+    """Write the report and its figures (next to it, ``<out dir>/figures/``).
+
+    With ``plan_summary`` (the plan stage's ``summary.yaml``) the report gets a plan section
+    with the key-frame PNGs found in ``plan_frames``.
+    """
     out = Path(out_md)
     seg = load_segmentation(segmentation_yaml)
     graph = load_graph(model_yaml)
@@ -101,6 +111,11 @@ def run(
         present = tuple(s for s in sides if s in demos[d0].synced.wrists)
         poses, objects = _frame_poses_at_nodes(graph, demos[d0], d0, seg, present)
         figures.append(plot_regions(graph, poses, figdir / "regions.png", object_points=objects))
+    extra = []
+    if plan_summary and Path(plan_summary).exists():
+        ps = yaml.safe_load(Path(plan_summary).read_text())
+        frames = sorted(Path(plan_frames).glob("*.png")) if plan_frames else []
+        extra.append(plan_section(ps, frames, out.parent, plan_mcap=ps.get("out")))
     return write_task_report(
         task,
         out,
@@ -109,6 +124,7 @@ def run(
         model_path=str(model_yaml),
         deduce_summary=summary,
         figures=figures,
+        extra_sections=extra,
     ).markdown
 
 
@@ -119,6 +135,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--segmentation", required=True)
     ap.add_argument("--model", required=True)
     ap.add_argument("--summary")
+    ap.add_argument("--plan-summary", help="the plan stage's summary.yaml")
+    ap.add_argument("--plan-frames", help="directory of the plan's key-frame PNGs")
     ap.add_argument("--out", required=True)
     args = ap.parse_args(argv)
     try:
@@ -129,6 +147,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             args.model,
             args.out,
             summary_yaml=args.summary,
+            plan_summary=args.plan_summary,
+            plan_frames=args.plan_frames,
         )
     except PbdError as exc:
         print(f"report: {exc}", file=sys.stderr)

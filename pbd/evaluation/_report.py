@@ -212,6 +212,65 @@ def _table(header: Sequence[str], rows: Sequence[Sequence[Any]]) -> str:
     return "\n".join(lines)
 
 
+def plan_section(
+    summary: Mapping[str, Any],
+    frames: Sequence[str | os.PathLike[str]] = (),
+    relative_to: str | os.PathLike[str] = ".",
+    plan_mcap: str | None = None,
+) -> str:
+    """Markdown for a plan summary (``results/<task>/plan/summary.yaml``) and its key frames.
+
+    Parameters
+    ----------
+    summary : mapping
+        The plan stage's summary (:func:`pbd.planning.plan_to_file`).
+    frames : sequence of path
+        Key-frame PNGs (``pbd render-plan``), embedded relative to ``relative_to``.
+    plan_mcap : str, optional
+        Shown as the file to open in Foxglove.
+    """
+    s = summary
+    path = s.get("path_check") or {}
+    replay = s.get("replay") or {}
+    verdict = "**solved**" if s.get("success") else f"**failed** ({s.get('reason')})"
+    rows = [
+        ["result", verdict],
+        ["robot / scene / seed", f"{s.get('robot')} / {s.get('scene')} / {s.get('seed')}"],
+        ["planning time (s)", f"{s.get('planning_time')} (limit {s.get('time_limit')})"],
+        ["progress", f"{s.get('progress', -1) + 1} of {len(s.get('order', [])) - 1} subgoals"],
+        [
+            "path re-check (1 cm / 1°)",
+            f"{'ok' if path.get('ok') else 'violations: ' + ', '.join(path.get('violated', []))}, "
+            f"{path.get('collisions', 0)} collisions",
+        ],
+        [
+            "physics replay",
+            (
+                f"{'ok' if replay.get('success') else 'failed: ' + str(replay.get('reason'))}"
+                if replay
+                else "skipped"
+            ),
+        ],
+        ["constraints deferred to relax (§4.3)", (s.get("deferred") or {}).get("count", 0)],
+    ]
+    if s.get("failed_node"):
+        rows.insert(3, ["failed at node", s["failed_node"]])
+    parts = ["## Plan", ""]
+    parts += [
+        "The preliminary model planned for the task's robot in a fresh sample of the "
+        "demonstrated scene distribution (§3.4, DESIGN §6).",
+        "",
+        _table(["", ""], rows),
+        "",
+    ]
+    if plan_mcap:
+        parts += [f"Plan MCAP (open in Foxglove): `{plan_mcap}`", ""]
+    for f in frames:
+        rel = os.path.relpath(f, relative_to)
+        parts += [f"![{Path(f).stem}]({rel})", ""]
+    return "\n".join(parts)
+
+
 def write_task_report(
     task: str,
     out_md: str | os.PathLike[str],

@@ -91,3 +91,41 @@ def test_counts_of_the_fixture_model():
     assert sum(counts["type"].values()) == 38  # 39 constraints, one inactive
     assert sum(counts["element"].values()) == 38
     assert counts["type"]["position"] == 12
+
+
+def test_plan_section_reports_result_checks_and_frames(tmp_path):
+    from pbd.evaluation import plan_section
+
+    frame = tmp_path / "plan" / "frames" / "n1.png"
+    frame.parent.mkdir(parents=True)
+    frame.write_bytes(b"")
+    ok = {
+        "success": True,
+        "reason": "solved",
+        "robot": "adero",
+        "scene": "pour_in",
+        "seed": 3,
+        "planning_time": 4.2,
+        "time_limit": 30.0,
+        "progress": 2,
+        "order": ["n0", "n1", "n2", "n3"],
+        "path_check": {"ok": True, "violated": [], "collisions": 0},
+        "replay": {"success": True, "reason": ""},
+        "deferred": {"count": 5},
+    }
+    text = plan_section(ok, [frame], tmp_path, plan_mcap="results/pour_in/plan/plan.mcap")
+    assert "**solved**" in text and "adero / pour_in / 3" in text
+    assert "3 of 3 subgoals" in text and "ok, 0 collisions" in text
+    assert "`results/pour_in/plan/plan.mcap`" in text and "![n1](plan/frames/n1.png)" in text
+    bad = {
+        **ok,
+        "success": False,
+        "reason": "empty_goal_set",
+        "progress": 0,
+        "failed_node": "n2",
+        "path_check": {},
+        "replay": {},
+    }
+    text = plan_section(bad)
+    assert "**failed** (empty_goal_set)" in text and "| failed at node | n2 |" in text
+    assert "| physics replay | skipped |" in text
