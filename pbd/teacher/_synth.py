@@ -371,6 +371,18 @@ def write_demo(demo: Demo, path: str | os.PathLike[str]) -> Path:
     return Path(path)
 
 
+def _synthesized(task: Task, set_name: str) -> Any:
+    """The ``synthesize:`` source of a set (``PbdError`` if the set is recorded)."""
+    src = task.demonstrations[set_name]
+    if isinstance(src, Recorded):
+        raise PbdError(
+            f"set {set_name!r} of task {task.name!r} is recorded, not synthesized",
+            file=task.file,
+            where=f"demonstrations.{set_name}",
+        )
+    return src
+
+
 def synthesize_set_demo(
     task: Task,
     set_name: str,
@@ -410,13 +422,7 @@ def synthesize_set_demo(
     -------
     Demo
     """
-    src = task.demonstrations[set_name]
-    if isinstance(src, Recorded):
-        raise PbdError(
-            f"set {set_name!r} of task {task.name!r} is recorded, not synthesized",
-            file=task.file,
-            where=f"demonstrations.{set_name}",
-        )
+    src = _synthesized(task, set_name)
     seed = src.seed if seed is None else int(seed)
     if scene is None:
         scene = load_scene(scene_path(task.scene_of(set_name)))
@@ -478,13 +484,7 @@ def synthesize(
             f"(sets: {', '.join(task.sets)})",
             file=task.file,
         )
-    src = task.demonstrations[set_name]
-    if isinstance(src, Recorded):
-        raise PbdError(
-            f"set {set_name!r} of task {task.name!r} is recorded, not synthesized",
-            file=task.file,
-            where=f"demonstrations.{set_name}",
-        )
+    src = _synthesized(task, set_name)
     n = src.n if n is None else int(n)
     seed = src.seed if seed is None else int(seed)
     scale = src.duration_scale if duration_scale is None else float(duration_scale)
