@@ -18,9 +18,11 @@
   into a :class:`PlanResult`, over one or several arm chains, with grasps attached at Pick
   goals and released at Place goals (a :class:`PlanContext` per level).
 * Robots and scenes: :func:`map_to_robot` (which model constraints a robot plans, which are
-  deferred to the relax stage, §4.3; grasps), :func:`plan_in_scene` (a :class:`ScenePlan`:
-  mapping, planning, timing, densified :class:`pbd.io.Plan`, grasp quality at Pick goals by
-  :func:`robot_grasp_quality`), :class:`SceneCollision`; :func:`plan_to_file` (the ``plan``
+  deferred to the relax stage, §4.3; grasps; human wrists onto the robot's
+  ``<side>/human_wrist`` correspondence frames; hands at rest, :func:`rest_phases`),
+  :func:`plan_in_scene` (a :class:`ScenePlan`: mapping, planning, timing, densified
+  :class:`pbd.io.Plan`, grasp quality at Pick goals by :func:`robot_grasp_quality`),
+  :class:`SceneCollision`; :func:`plan_to_file` (the ``plan``
   stage and ``pbd plan``: sampled scene, plan MCAP, path and physics-replay checks, summary).
 * Reference problems: :func:`sphere_problem`, :func:`torus_problem`,
   :func:`arm_height_problem`, :func:`random_constraint_set`.
@@ -42,9 +44,21 @@ from pbd.planning._examples import (
 )
 from pbd.planning._goals import ConstraintStats, GoalSampler, GoalSet, SamplingPair, sampling_pairs
 from pbd.planning._graph import GraphPlanner, PlanContext, PlanResult, Segment
-from pbd.planning._mapping import DeferredConstraint, GraspEvent, RobotMapping, map_to_robot
+from pbd.planning._mapping import (
+    DeferredConstraint,
+    GraspEvent,
+    RobotMapping,
+    map_to_robot,
+    rest_phases,
+)
 from pbd.planning._ompl import solve_ompl
-from pbd.planning._plan_file import add_plan_arguments, one_line, plan_to_file, run_plan_args
+from pbd.planning._plan_file import (
+    add_plan_arguments,
+    one_line,
+    path_check,
+    plan_to_file,
+    run_plan_args,
+)
 from pbd.planning._problem import ConstrainedProblem, task_space_resolution
 from pbd.planning._projection import (
     ConstraintProjector,
@@ -71,9 +85,11 @@ __all__ = [
     "GraspEvent",
     "RobotMapping",
     "map_to_robot",
+    "rest_phases",
     "SceneCollision",
     "add_plan_arguments",
     "one_line",
+    "path_check",
     "plan_to_file",
     "run_plan_args",
     "ScenePlan",

@@ -240,6 +240,8 @@ class CBiRRT:
         rng = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
         p = self.problem
         t0 = time.perf_counter()
+        if p.reseed is not None:
+            p.reseed(int(rng.integers(2**63)))
         if not p.valid(p.start):
             return PlannerResult(False, np.zeros((0, p.dim)), 0.0, "invalid_start", "cbirrt")
         goal_ok = [p.valid(g) for g in p.goals]

@@ -141,6 +141,7 @@ class CompiledConstraints:
     ):
         self.constraints = tuple(constraints)
         self.resolver = resolver
+        self.joint_names = tuple(joint_names)
         self.state_factory = state_factory
         self.ids = tuple(c.id for c in self.constraints)
         self.m = len(self.constraints)

@@ -10,15 +10,28 @@ projecting it is hopeless for thin goal manifolds, so (§3.4.2):
    with fixed references.
 2. Each pair gives a random world pose of its body: a position sample from the position region
    inverted (Eq. 3.19) and a rotation from the orientation region (Eq. 3.20) or a direction
-   sample with a random twist about it.
+   sample with a random twist about it. Learned nodes put many tight regions on one body
+   (a wrist relative to the world, the table and every frame of an object; node and arc
+   regions), whose intersection is a small part of any one of them, so ``candidates`` such
+   poses are drawn at once and the one closest to the body's other constraints with fixed
+   references (position, orientation and direction constraints on e1 whose e2/e3 do not move
+   with the robot, or e3 = e1; node and arc constraints) is kept — a check of values only, no
+   IK — before IK is spent on it.
 3. The body pose becomes a target for the arm tip (the body's offset from the tip at the seed
    configuration; rigid for frames on the tip link and objects attached to it) and inverse
    kinematics solves the arm chain, seeded with the previous result (so several pairs
    accumulate into one configuration); every other attempt starts from a random arm
    configuration instead of the current one, so that other IK branches are found too.
-4. The configuration is projected onto all node constraints (:class:`ConstraintProjector`);
-   it is accepted when the node constraints and the incoming/outgoing arc constraints hold and
-   it is collision-free.
+4. The configuration is projected onto all node constraints and the incoming and outgoing
+   arc constraints (:class:`ConstraintProjector`; the arcs hold at the goal too: a learned
+   arc's region ends where the hand arrived, its node's region covers the pause after it, so
+   a sample of the node region alone mostly misses the arc region); it is accepted when all
+   of them hold and it is collision-free. A configuration that obeys the constraints but
+   collides (a 7-DOF arm's elbow in the table) is retried on other arm branches to the same
+   tip poses (IK from random seeds) before it is given up.
+
+Bodies on one robot link (the frames of a grasped object) are sampled as one: one pair per
+link per attempt, scored against the fixed-reference constraints of all of them.
 
 Bodies with position constraints only are placed at a sampled position with their orientation
 at the seed configuration. Nodes without position constraints, and attempts after IK
@@ -46,6 +59,7 @@ from pbd.constraints import (
     OrientationConstraint,
     PositionConstraint,
 )
+from pbd.constraints import _functions as fn
 from pbd.planning._compiled import CompiledConstraints
 from pbd.planning._projection import ConstraintProjector
 from pbd.spatial import invert_transform
@@ -84,6 +98,10 @@ class GoalSet:
         ``"ok"``, ``"max_goals"`` (stopped at the budget), ``"timeout"`` or ``"empty_goal_set"``.
     satisfied : int
         Attempts whose projected configuration obeyed every constraint (collision-free or not).
+    reached : mapping str -> int
+        Per constraint, the attempts in which it held at the sampled (IK) configuration or at
+        the projected one: a constraint reached alone but never together with the others is
+        inconsistent with them, one never reached is out of reach.
     """
 
     goals: NDArray[np.float64]
@@ -92,6 +110,7 @@ class GoalSet:
     statistics: Mapping[str, ConstraintStats] = field(default_factory=dict)
     reason: str = "ok"
     satisfied: int = 0
+    reached: Mapping[str, int] = field(default_factory=dict)
 
     @property
     def empty(self) -> bool:
@@ -132,7 +151,8 @@ class GoalSampler:
     node : CompiledConstraints
         The node's constraints (projected onto and required).
     arcs : sequence of CompiledConstraints
-        Incoming and outgoing arc constraints (required at the goal, not projected).
+        Incoming and outgoing arc constraints (required at the goal; projected onto with the
+        node's unless ``project_arcs`` is False).
     kinematics : Kinematics
         For IK of the arm chain.
     chain : str or sequence of str
@@ -147,6 +167,20 @@ class GoalSampler:
         Constraint tolerance.
     ik_restarts : int
         IK random restarts per target.
+    project_arcs : bool
+        Project onto the arc constraints too (else onto the node's only).
+    margin, rgd_iter : float, int
+        Projection settings (:class:`ConstraintProjector`): aim ``margin`` inside the regions
+        first; RGD iterations after Newton (few: with tens of hull regions an RGD iteration
+        costs milliseconds, and a fresh sample is a better use of the time than a long descent;
+        measured on learned nodes: 3-4x the attempts and more accepted goals per second than
+        100 iterations).
+    candidates : int
+        Body poses drawn per sampling pair, of which the one closest to the body's other
+        fixed-reference constraints is used (1: the plain §3.4.2 sample).
+    branch_tries : int
+        IK tries on other arm branches for a configuration that obeys the constraints but
+        collides (:meth:`_other_branch`; 0: none).
     """
 
     def __init__(
@@ -162,6 +196,11 @@ class GoalSampler:
         collision_free: Callable[[NDArray[np.float64]], bool] | None = None,
         tol: float = 1e-4,
         ik_restarts: int = 2,
+        project_arcs: bool = True,
+        margin: float = 1e-3,
+        rgd_iter: int = 20,
+        candidates: int = 128,
+        branch_tries: int = 4,
     ):
         self.node = node
         self.arcs = tuple(arcs)
@@ -176,7 +215,17 @@ class GoalSampler:
         self.collision_free = collision_free
         self.tol = float(tol)
         self.ik_restarts = int(ik_restarts)
+        self.margin = float(margin)
+        self.rgd_iter = int(rgd_iter)
         self.resolver = node.resolver
+        self.target = node
+        if project_arcs and any(a.m for a in self.arcs):
+            self.target = CompiledConstraints(
+                [*node.constraints, *(c for a in self.arcs for c in a.constraints)],
+                node.resolver,
+                node.joint_names,
+                node.state_factory,
+            )
         self._chain_cols = [np.array(kinematics.chains[c], dtype=np.intp) for c in self.chains]
         self.chain_idx = np.unique(np.concatenate(self._chain_cols))
         self._body_chain: dict[str, int] = {}
@@ -195,6 +244,32 @@ class GoalSampler:
         self._q_seed: NDArray[np.float64] | None = None
         # Only bodies that move with the robot can be placed by IK.
         self.pairs = {f: ps for f, ps in pairs.items() if self.resolver.depends_on_q(f)}
+        self.candidates = max(1, int(candidates))
+        # Bodies on one robot link (the frames of a grasped object, a wrist and its
+        # correspondence frame) move rigidly together: one pair per group is sampled and
+        # scored against the fixed-reference constraints of all of them.
+        self._groups: dict[str | None, list[str]] = {}
+        for f in self.pairs:
+            self._groups.setdefault(self.resolver.spec(f).robot_frame, []).append(f)
+        self._group_of = {f: g for g, fs in self._groups.items() for f in fs}
+        self.branch_tries = int(branch_tries)
+        # Per body: its cartesian constraints whose value depends on the body's pose only.
+        self._filters: dict[str, list[Constraint]] = {}
+        required = [*node.constraints, *(c for a in self.arcs for c in a.constraints)]
+        for c in required:
+            if not isinstance(c, PositionConstraint | OrientationConstraint | DirectionConstraint):
+                continue
+            e1, e2, e3 = c.frames
+            if e1 not in self.pairs:
+                continue
+            if isinstance(c, PositionConstraint):
+                fixed = not self.resolver.depends_on_q(e2) and (
+                    e3 == e1 or not self.resolver.depends_on_q(e3)
+                )
+            else:
+                fixed = e3 != e1 and not self.resolver.depends_on_q(e3)
+            if fixed:
+                self._filters.setdefault(e1, []).append(c)
 
     def _order(self, chosen: list[SamplingPair]) -> list[SamplingPair]:
         # Fixed references first (§3.4.2: frame dependency order).
@@ -207,25 +282,80 @@ class GoalSampler:
     def _body_pose(
         self, pair: SamplingPair, q: NDArray[np.float64], rng: np.random.Generator
     ) -> NDArray[np.float64]:
-        """A random world pose ``(4, 4)`` of the pair's body obeying both constraints."""
+        """A random world pose ``(4, 4)`` of the pair's body obeying both constraints (the
+        best of ``candidates`` for the body's other fixed-reference constraints)."""
         p, r = pair.position, pair.rotation
+        k = self.candidates
+        T = np.repeat(np.eye(4)[None], k, axis=0)
         if r is None:
             P = self.resolver.poses([p.e2, p.e3], q[None])[0]
-            T = np.eye(4)
-            T[:3, 3] = p.inverse(p.sample_values(1, rng), P[0][None], P[1][None])[0]
             seed = q if self._q_seed is None else self._q_seed
-            T[:3, :3] = self.resolver.poses([pair.frame], seed[None])[0, 0, :3, :3]
-            return T
-        P = self.resolver.poses([p.e2, p.e3, r.e2, r.e3], q[None])[0]
-        T = np.eye(4)
-        T[:3, 3] = p.inverse(p.sample_values(1, rng), P[0][None], P[1][None])[0]
-        v = r.sample_values(1, rng)
-        if isinstance(r, DirectionConstraint):
-            twist = rng.uniform(-np.pi, np.pi)
-            T[:3, :3] = r.inverse_rotation(v, P[2][None], P[3][None], twist)[0]
+            T[:, :3, :3] = self.resolver.poses([pair.frame], seed[None])[0, 0, :3, :3]
         else:
-            T[:3, :3] = r.inverse(v, P[2][None], P[3][None])[0]
-        return T
+            P = self.resolver.poses([p.e2, p.e3, r.e2, r.e3], q[None])[0]
+            v = r.sample_values(k, rng)
+            if isinstance(r, DirectionConstraint):
+                twist = rng.uniform(-np.pi, np.pi, size=k)
+                T[:, :3, :3] = r.inverse_rotation(v, P[2][None], P[3][None], twist)
+            else:
+                T[:, :3, :3] = r.inverse(v, P[2][None], P[3][None])
+        v = p.sample_values(k, rng)
+        if p.e3 == pair.frame:
+            # e3 = e1 (§4.2.3): the value is in the body's own axes, sampled above.
+            T[:, :3, 3] = P[0][:3, 3] + np.einsum("kij,kj->ki", T[:, :3, :3], v)
+        else:
+            T[:, :3, 3] = p.inverse(v, P[0][None], P[1][None])
+        if k == 1:
+            return T[0]
+        return T[int(np.argmin(self._pose_cost(pair.frame, T, q)))]
+
+    def _pose_cost(
+        self, body: str, T: NDArray[np.float64], q: NDArray[np.float64]
+    ) -> NDArray[np.float64]:
+        """Cost ``(k,)`` of body poses ``T (k, 4, 4)`` for the body's fixed-reference
+        constraints: the number of violated ones, plus, for the poses with the fewest, their
+        summed distances (capped at 1 each, scaled below 1; the others get 1)."""
+        k = T.shape[0]
+        members = self._groups.get(self._group_of.get(body), [body])
+        cs = [c for m in members for c in self._filters.get(m, [])]
+        if not cs:
+            return np.zeros(k)
+        refs = sorted({f for c in cs for f in c.frames[1:] if f not in members})
+        P = dict(zip(refs, self.resolver.poses(refs, q[None])[0], strict=True))
+        # Rigid offsets body -> member (constant on one link).
+        W = self.resolver.poses(members, q[None])[0]
+        T_b_inv = invert_transform(W[members.index(body)])
+        Tm = {m: T @ (T_b_inv @ W[i]) for i, m in enumerate(members)}
+
+        values = []
+        n_bad = np.zeros(k)
+
+        def pose(f: str) -> NDArray[np.float64]:
+            return Tm[f] if f in Tm else P[f][None]
+
+        for c in cs:
+            T1 = Tm[c.e1]
+            if isinstance(c, PositionConstraint):
+                v = fn.f_position(T1, pose(c.e2), pose(c.e3))
+            elif isinstance(c, DirectionConstraint):
+                v = fn.f_direction(T1, pose(c.e3), np.asarray(c.axis, dtype=np.float64))
+            else:
+                v = fn.f_orientation(T1, np.broadcast_to(pose(c.e3), T1.shape))
+            values.append(v)
+            # Inclusion is a half-space test; distances to hulls cost ten times more.
+            n_bad += ~c.contains_values(v)
+        best = np.flatnonzero(n_bad == n_bad.min())
+        extra = np.ones(k)
+        if n_bad.min() > 0:
+            best = best[:16]
+            d = sum(
+                np.minimum(c.distance_of_values(v[best]), 1.0)
+                for c, v in zip(cs, values, strict=True)
+            )
+            extra[best] = d / (len(cs) + 1.0)
+        else:
+            extra[best] = 0.0
+        return n_bad + extra
 
     def _chain_of(self, body: str, q: NDArray[np.float64]) -> int:
         # The chain whose joints move the body most (fixed per body: kinematic structure).
@@ -250,6 +380,42 @@ class GoalSampler:
         res = self.kin.ik(chain, tip, target, q_seed=q, rng=seed, restarts=self.ik_restarts)
         return res.q
 
+    def _other_branch(
+        self, q: NDArray[np.float64], rng: np.random.Generator
+    ) -> NDArray[np.float64] | None:
+        """A collision-free configuration with the same tip poses as ``q`` (which obeys the
+        constraints but collides), or None.
+
+        A 7-DOF arm reaches a tip pose on a one-parameter family of configurations (its
+        elbow circle); IK from the current branch often keeps the elbow in the table. IK from
+        random seeds to the same tip poses moves along that family; the result must still
+        obey every constraint (attached objects and the tips move alike) and be free.
+        """
+        if self.collision_free is None:
+            return None
+        T = self.resolver.poses(list(self.tips), q[None])[0]
+        root = invert_transform(self.resolver.T_w_root)
+        for _ in range(self.branch_tries):
+            x = q.copy()
+            for k, (chain, tip) in enumerate(zip(self.chains, self.tips, strict=True)):
+                cols = self._chain_cols[k]
+                seed = x.copy()
+                seed[cols] = rng.uniform(self.lower[cols], self.upper[cols])
+                res = self.kin.ik(
+                    chain, tip, root @ T[k], q_seed=seed, rng=int(rng.integers(2**31)), restarts=0
+                )
+                if not res.success:
+                    break
+                x[cols] = res.q[cols]
+            else:
+                if (
+                    self.target.satisfied(x[None], self.tol)[0]
+                    and all(a.satisfied(x[None], self.tol)[0] for a in self.arcs)
+                    and self.collision_free(x)
+                ):
+                    return x
+        return None
+
     def sample(
         self,
         q_seed: ArrayLike,
@@ -267,11 +433,20 @@ class GoalSampler:
         q_seed = np.asarray(q_seed, dtype=np.float64)
         self._q_seed = q_seed
         projector = ConstraintProjector(
-            self.node, self.lower, self.upper, tol=self.tol, rng=rng, active=self.chain_idx
+            self.target,
+            self.lower,
+            self.upper,
+            tol=self.tol,
+            rng=rng,
+            active=self.chain_idx,
+            margin=self.margin,
+            rgd_iter=self.rgd_iter,
         )
         ids = [*self.node.ids, *(i for a in self.arcs for i in a.ids)]
         succ = dict.fromkeys(ids, 0)
         fail = dict.fromkeys(ids, 0)
+        reached = dict.fromkeys(ids, 0)
+        n_node = len(self.node.ids)
         goals: list[NDArray[np.float64]] = []
         t0 = time.perf_counter()
         attempts = 0
@@ -283,7 +458,10 @@ class GoalSampler:
                 break
             attempts += 1
             q = q_seed.copy()
-            chosen = [ps[rng.integers(len(ps))] for ps in self.pairs.values()]
+            chosen = []
+            for bodies in self._groups.values():
+                ps = self.pairs[bodies[int(rng.integers(len(bodies)))]]
+                chosen.append(ps[int(rng.integers(len(ps)))])
             if chosen and attempts % 2 == 0:
                 # Every other attempt seeds IK from a random arm configuration: IK from the
                 # current configuration keeps finding the same (possibly colliding) branch,
@@ -299,21 +477,26 @@ class GoalSampler:
                 q[self.chain_idx] = rng.uniform(
                     self.lower[self.chain_idx], self.upper[self.chain_idx]
                 )
+            pre = self.node.violations(q[None], self.tol)[0] if chosen else None
             res = projector(q)
             q = res.q
             oks = [self.node.violations(q[None], self.tol)[0]]
             oks += [a.violations(q[None], self.tol)[0] for a in self.arcs]
             viol = np.concatenate(oks)
-            for cid, v in zip(ids, viol, strict=True):
+            for k, (cid, v) in enumerate(zip(ids, viol, strict=True)):
                 if v:
                     fail[cid] += 1
                 else:
                     succ[cid] += 1
+                if not v or (pre is not None and k < n_node and not pre[k]):
+                    reached[cid] += 1
             if viol.any():
                 continue
             n_sat += 1
             if self.collision_free is not None and not self.collision_free(q):
-                continue
+                q = self._other_branch(q, rng)
+                if q is None:
+                    continue
             goals.append(q)
             if len(goals) >= max_goals:
                 reason = "max_goals"
@@ -322,4 +505,12 @@ class GoalSampler:
         G = np.stack(goals) if goals else np.zeros((0, q_seed.size))
         if not goals:
             reason = "empty_goal_set"
-        return GoalSet(G, attempts, time.perf_counter() - t0, stats, reason, n_sat)
+        return GoalSet(
+            G,
+            attempts,
+            time.perf_counter() - t0,
+            stats,
+            reason,
+            n_sat,
+            MappingProxyType(reached),
+        )

@@ -14,16 +14,24 @@ again to the remaining goals of node ``i``; when they run out, the search return
 ``i - 1``. ``progress`` is the index of the last node reached (``-1``: none).
 
 Failures are results, never exceptions: ``reason`` is ``"solved"``, ``"timeout"``,
-``"empty_goal_set"`` (no goal found for a node: some node or arc constraint never held in any
-goal-sampling attempt — a region out of reach — or every goal collided),
-``"inconsistent_constraints"`` (every constraint held in some attempt, never all together),
+``"empty_goal_set"`` (no goal found for a node: some node or arc constraint was never reached
+in any goal-sampling attempt, neither at the sampled configuration nor after projection — a
+region out of reach — or every goal collided), ``"inconsistent_constraints"`` (every
+constraint was reached in some attempt, never all together),
 ``"segment_failed"`` (goals exist but no
 path reached them), ``"invalid_start"``, ``"non_linear_graph"`` (linearization failed) or
 ``"unsupported_constraints"`` (active constraints that need a simulator state and no
 ``state_factory``). The reason is that of the deepest node tried.
 
 Several arms (``chain``/``tip`` sequences) are planned together: goal sampling places each body
-with the chain that moves it and segments are planned in the union of the chains' joints.
+with the chain that moves it and segments are planned in the union of the joints of the chains
+that move a frame of the level's constraints (node, incoming and outgoing arc); the other arms
+hold their configuration through the level (a model that does not constrain a hand there does
+not ask it to move). A level whose constraints involve no arm plans with all of them.
+
+The first constrained node has no earlier goal to backtrack to: its goals are sampled again
+until the time limit. A goal-sampling round cut short by the overall time limit that found
+nothing reports ``"timeout"`` (not ``"empty_goal_set"``: it is no evidence about the node).
 
 Grasps (§5.2.1): ``grasps`` lists objects picked at a node (attached, from the configuration
 reached there, rigidly to a robot frame for the following segments) and placed at a later node
@@ -292,12 +300,14 @@ class GraphPlanner:
         rng: np.random.Generator,
         collision_free: Callable[[NDArray[np.float64]], bool] | None = None,
         too_far: Callable | None = None,
+        joints: NDArray[np.intp] | None = None,
     ) -> PlannerResult:
+        idx = self.chain_idx if joints is None else joints
         same = np.flatnonzero(np.all(np.abs(goals - q0[None]) <= 1e-9, axis=1))
         if same.size:
             # The goal is where the robot stands (a node without constraints).
             return PlannerResult(
-                True, q0[self.chain_idx][None], 0.0, "solved", "none", goal_index=int(same[0])
+                True, q0[idx][None], 0.0, "solved", "none", goal_index=int(same[0])
             )
         free = collision_free or (lambda q: True)
         problem = ConstrainedProblem.from_constraints(
@@ -309,7 +319,7 @@ class GraphPlanner:
             tolerance=self.tol,
             collision_free=free,
             too_far=too_far or self.too_far,
-            joints=self.chain_idx,
+            joints=idx,
             q_fixed=q0,
             rng=rng,
             name="segment",
@@ -336,6 +346,8 @@ class GraphPlanner:
             for i in range(1, len(order))
         ]
         level_of = {nid: i for i, nid in enumerate(order)}
+        # Nodes before the first constrained one offer no other goal to backtrack to.
+        lead = next((i for i, nd in enumerate(nodes) if any(c.active for c in nd.constraints)), 0)
         base = PlanContext(self.resolver, {}, self._instance_poses(g))
         first = frozenset(gr.object for gr in self.grasps if gr.pick == order[0])
         n = len(nodes)
@@ -354,7 +366,7 @@ class GraphPlanner:
             else:
                 free = self.collision_free
             far = self._too_far or task_space_resolution(r, list(self.tips))
-            return node, arc, out, free, far
+            return node, arc, out, free, far, self._level_chains(r, (node, arc, out), q_start)
 
         try:
             compiled: list[tuple | None] = [None] * n
@@ -415,7 +427,7 @@ class GraphPlanner:
                         unsupported = True
                         fail(level, "unsupported_constraints")
                         break
-                node_cc, arc_cc, out_cc, free, _ = compiled[level]  # type: ignore[misc]
+                node_cc, arc_cc, out_cc, free, _, sel = compiled[level]  # type: ignore[misc]
                 if node_cc.m == 0:
                     # Nothing to reach (the source node of a learned model): stay.
                     ok = all(not c.violations(q0[None], self.tol)[0].any() for c in (arc_cc,))
@@ -426,28 +438,41 @@ class GraphPlanner:
                         node_cc,
                         [arc_cc, out_cc],
                         node_cc.resolver.kin,
-                        self.chains,
-                        self.tips,
+                        [self.chains[k] for k in sel],
+                        [self.tips[k] for k in sel],
                         self.lower,
                         self.upper,
                         collision_free=free,
                         tol=self.tol,
                     )
-                    budget = min(self.goal_time, self.time_limit - (time.perf_counter() - t0))
+                    left = self.time_limit - (time.perf_counter() - t0)
+                    budget = min(self.goal_time, left)
                     gs = sampler.sample(q0, rng, max_goals=self.max_goals, time_limit=budget)
                     add_stats(gs)
+                    if gs.empty and budget < self.goal_time:
+                        # Cut short by the overall limit: no evidence about the node (a
+                        # time-out, unless an earlier full round found the set empty).
+                        timed_out = True
+                        break
                     if gs.empty:
-                        # A constraint that never held: its region is out of reach; all
-                        # held sometimes but never together: they contradict each other.
+                        # A constraint never reached (not at the sampled configuration, not
+                        # after projection): its region is out of reach; all reached
+                        # sometimes but never together: they contradict each other.
                         never = [
                             c for c, st in gs.statistics.items() if st.success == 0 < st.failure
                         ]
-                        jointly = gs.satisfied == 0 and gs.attempts > 0 and not never
+                        unreached = [c for c in never if gs.reached.get(c, 0) == 0]
+                        jointly = gs.satisfied == 0 and gs.attempts > 0 and not unreached
                         fail(level, "inconsistent_constraints" if jointly else "empty_goal_set")
                         rounds[level] += 1
-                        if rounds[level] < self.goal_rounds and not (never and gs.attempts >= 20):
+                        again = rounds[level] < self.goal_rounds and not (
+                            unreached and gs.attempts >= 20
+                        )
+                        if again or level <= lead:
                             # Goal sampling is random: sample again before backtracking
-                            # (unless a region was never reached in a fair number of tries).
+                            # (unless a region was never reached in a fair number of tries);
+                            # the first constrained node has nothing to backtrack to, so it
+                            # is sampled until the time limit.
                             continue
                         rounds[level] = 0
                         # Backtrack: another goal of the previous node may make this one
@@ -461,10 +486,14 @@ class GraphPlanner:
             if goals.shape[0] == 0 or attempts[level] >= self.max_segment_attempts:
                 fail(level, "segment_failed")
                 remaining[level] = None
+                if level <= lead and nodes[level].constraints:
+                    # Nothing to backtrack to: new goals for the first constrained node.
+                    continue
                 level -= 1
                 continue
             attempts[level] += 1
-            _, arc_cc, _, free, far = compiled[level]  # type: ignore[misc]
+            _, arc_cc, _, free, far, sel = compiled[level]  # type: ignore[misc]
+            idx = self._joints_of(sel)
             bad = arc_cc.violations(q0[None], self.tol)[0] if arc_cc.m else np.zeros(0, bool)
             if bad.any() and np.array_equal(q0, q_start):
                 # The robot's start is not a demonstrated one: the constraints of the first
@@ -477,11 +506,11 @@ class GraphPlanner:
                     keep, arc_cc.resolver, self.joint_names, self.state_factory
                 )
             budget = min(self.segment_time, self.time_limit - (time.perf_counter() - t0))
-            res = self._segment(arc_cc, q0, goals, max(budget, 0.0), rng, free, far)
+            res = self._segment(arc_cc, q0, goals, max(budget, 0.0), rng, free, far, idx)
             if not res.success:
                 continue
             gi = res.goal_index if res.goal_index >= 0 else 0
-            full = np.stack([_full(q0, self.chain_idx, x) for x in res.path])
+            full = np.stack([_full(q0, idx, x) for x in res.path])
             seg = Segment(
                 nodes[level - 1].id if level else None, nodes[level].id, full, res.planning_time
             )
@@ -516,6 +545,40 @@ class GraphPlanner:
             tuple(order),
             tuple(sorted(relaxed)),
         )
+
+    def _joints_of(self, sel: Sequence[int]) -> NDArray[np.intp]:
+        """The joint indices of the chains ``sel`` (indices into ``self.chains``)."""
+        cols = [np.array(self.resolver.kin.chains[self.chains[k]], dtype=np.intp) for k in sel]
+        return np.unique(np.concatenate(cols))
+
+    def _level_chains(
+        self,
+        resolver: FrameResolver,
+        compiled: Sequence[CompiledConstraints],
+        q: NDArray[np.float64],
+    ) -> tuple[int, ...]:
+        """The chains that move a frame of the level's constraints (all chains if none does).
+
+        The other arms hold their configuration through the level: a model that does not
+        constrain a hand at a node does not ask it to move (e.g. a hand at rest, see
+        :func:`pbd.planning.map_to_robot`).
+        """
+        if len(self.chains) == 1:
+            return (0,)
+        frames = sorted(
+            {f for cc in compiled for c in cc.constraints for f in c.frames}
+            - {f for f in self.start_frames}
+        )
+        moving = [f for f in frames if resolver.depends_on_q(f)]
+        if not moving:
+            return tuple(range(len(self.chains)))
+        J = resolver.jacobians(moving, q)[1]
+        sel = tuple(
+            k
+            for k, c in enumerate(self.chains)
+            if np.abs(J[:, :, np.array(resolver.kin.chains[c], dtype=np.intp)]).max() > 1e-12
+        )
+        return sel or tuple(range(len(self.chains)))
 
     def _instance_poses(self, g: StrategyGraph) -> dict[str, NDArray[np.float64]]:
         """World poses of the graph's grasped instances at rest (for attaching them)."""

@@ -2,16 +2,37 @@
 
 A strategy graph learned from human demonstrations names human frames: ``<side>/wrist``,
 ``<side>/palm``, fingertips ``<side>/<finger>.tip``, force frames, contact frames and
-configuration constraints on human finger joints. :func:`map_to_robot` keeps what a robot with
-frames of the same names can plan directly and reports the rest:
+configuration constraints on human finger joints. :func:`map_to_robot` keeps what a robot can
+plan directly and reports the rest:
 
 * Pose constraints (position, orientation, direction) whose frames are ``world``, object frames
-  ``<inst>/<frame>``, start frames ``start@<node>/<frame>`` of such frames, or the robot's
-  ``<side>/wrist`` / ``<side>/palm`` frames are **planned**: the human wrist (palm) maps by
-  name to the robot frame of the same name. The offset between a human wrist and a robot
-  wrist holding the same object (different hand sizes and kinematics) is *not* corrected here;
-  that is the job of the correspondence / relax stage (§4.3, a later stage). Wrist constraints
-  are the ones the planner uses.
+  ``<inst>/<frame>``, start frames ``start@<node>/<frame>`` of such frames, or the human
+  ``<side>/wrist`` / ``<side>/palm`` frames are **planned**. Wrist constraints are the ones the
+  planner uses (the deduce rules put e1 on the wrist).
+* **Wrist correspondence** (the geometric part of the §4.3 correspondence): the robot hand is
+  not the teacher's hand (adero's is 1.5x human size), so the robot wrist at a demonstrated
+  human-wrist pose puts the bigger palm and fingers into the object. A robot with a frame
+  ``<side>/human_wrist`` on its wrist link (added by :func:`pbd.world.load_robot` to
+  anthropomorphic hands) gets the human ``<side>/wrist`` constraints on that frame instead,
+  also inside start frames (``start@n/<side>/wrist`` -> ``start@n/<side>/human_wrist``). The
+  frame is where a human wrist (:class:`pbd.world.HumanHand`) has the same **grasp centre** as
+  the robot hand: the mean of the palm centre and the thumb, index and middle fingertips, both
+  hands in the power-grasp prototype posture, wrist axes shared (``pbd.world._robots``). For
+  adero the human wrist sits 33 mm towards the fingertips, 12 mm radial and 32 mm palmar of the
+  robot wrist: a human-wrist pose puts the robot wrist that far back and away from the object.
+  A robot without the frame (albert's Barrett hand, the PR2 gripper) maps the wrist by name.
+  The palm maps by name (``<side>/palm``; the hand-written robot models use it). What the
+  correspondence does not make feasible is left to the relax stage's region enlargement
+  (§4.3, a later stage). :attr:`RobotMapping.frame_map` lists the renamed frames.
+* **Resting hands** (the start part of the correspondence): a demonstration starts with the
+  teacher's hands at rest, and a hand that waits while the other one works keeps resting where
+  the teacher's arm hangs — for adero often inside its own torso or out of its arm's reach.
+  :func:`rest_phases` finds, per hand, the arcs and nodes from the source on in which the
+  hand rests (its world position in the arc stays within :data:`REST_TOLERANCE` of its goal
+  node's region); their pose constraints on that wrist are deferred with reason :data:`REST`
+  and the planner leaves the arm where it starts (a level moves only the arms its constraints
+  involve, :class:`pbd.planning.GraphPlanner`): the teacher's rest pose corresponds to the
+  robot's start configuration.
 * Fingertip, force, moment, contact-distance/-direction constraints and configuration
   constraints on human joints are **deferred to relax (§4.3)**: removed from the planned graph
   and listed in :attr:`RobotMapping.deferred` with the reason, never silently dropped.
@@ -28,10 +49,13 @@ frames of the same names can plan directly and reports the rest:
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from types import MappingProxyType
 
+import numpy as np
+
+from pbd._errors import PbdError
 from pbd.constraints import (
     CollisionConstraint,
     ConfigurationConstraint,
@@ -44,11 +68,20 @@ from pbd.constraints import (
 )
 from pbd.graph import StrategyGraph
 from pbd.world import Robot
+from pbd.world._robots import HUMAN_WRIST
 
-__all__ = ["DeferredConstraint", "GraspEvent", "RobotMapping", "map_to_robot"]
+__all__ = ["DeferredConstraint", "GraspEvent", "RobotMapping", "map_to_robot", "rest_phases"]
 
-#: Human frames that map by name onto robot frames (§4.3).
+#: Human frames that map onto robot frames (§4.3): by name, or the wrist through the
+#: correspondence frame :data:`HUMAN_WRIST`.
 MAPPED_HAND_FRAMES = ("wrist", "palm")
+
+#: A hand rests in an arc when every world position of its wrist in the arc's region lies
+#: within this distance (m) of the region of the arc's goal node (a moving hand's arc region
+#: holds the positions it left, as far from the goal region as the hand travelled).
+REST_TOLERANCE = 0.02
+REST_SAMPLES = 256
+REST = "the teacher's hand rests (§4.3): the robot's arm holds its start configuration"
 
 _POSE = (PositionConstraint, OrientationConstraint, DirectionConstraint)
 
@@ -101,7 +134,11 @@ class RobotMapping:
         Arms whose hand the planned constraints (or a grasp) refer to.
     grasps : tuple of GraspEvent
     start_frames : mapping str -> (node, frame)
-        Start frame id -> the node at which it is frozen and the frame it copies.
+        Start frame id -> the node at which it is frozen and the frame it copies (robot frame
+        names, after the wrist correspondence).
+    frame_map : mapping str -> str
+        Model frame -> the robot frame its planned constraints use, for the renamed ones
+        (``right/wrist`` -> ``right/human_wrist``).
     """
 
     graph: StrategyGraph
@@ -109,6 +146,7 @@ class RobotMapping:
     sides: tuple[str, ...]
     grasps: tuple[GraspEvent, ...]
     start_frames: Mapping[str, tuple[str, str]] = field(default_factory=dict)
+    frame_map: Mapping[str, str] = field(default_factory=dict)
 
     def deferred_summary(self) -> dict[str, object]:
         """``{"count": int, "by_reason": {reason: count}, "constraints": [...]}`` for reports."""
@@ -123,6 +161,49 @@ class RobotMapping:
                 for d in self.deferred
             ],
         }
+
+
+def _world_position(cs, frame: str) -> PositionConstraint | None:  # noqa: ANN001
+    return next(
+        (
+            c
+            for c in cs
+            if isinstance(c, PositionConstraint) and c.frames == (frame, "world", "world")
+        ),
+        None,
+    )
+
+
+def rest_phases(graph: StrategyGraph, sides: Sequence[str]) -> dict[str, tuple[str, ...]]:
+    """Per side, the arcs and nodes from the source on in which the teacher's hand rests.
+
+    A hand rests in arc ``a -> b`` when the world positions of its ``<side>/wrist`` in the arc's
+    region (``REST_SAMPLES`` seeded samples) all lie within :data:`REST_TOLERANCE` of node
+    ``b``'s region; the phase ends at the first arc in which it moves (or that has no such
+    constraints). Returns ``{side: (arc id, node id, ...)}`` (empty when the hand moves at once
+    or the graph is not linear).
+    """
+    try:
+        order = graph.topological_order() if graph.is_linear() else []
+    except PbdError:
+        order = []
+    arcs = {(a.from_node, a.to_node): a for a in graph.arcs}
+    out: dict[str, tuple[str, ...]] = {}
+    for side in sides:
+        wrist = f"{side}/wrist"
+        owners: list[str] = []
+        for a, b in zip(order, order[1:], strict=False):
+            arc = arcs.get((a, b))
+            ca = _world_position(arc.constraints, wrist) if arc else None
+            cn = _world_position(graph.node(b).constraints, wrist)
+            if ca is None or cn is None:
+                break
+            v = ca.sample_values(REST_SAMPLES, np.random.default_rng(0))
+            if float(np.max(cn.distance_of_values(v))) > REST_TOLERANCE:
+                break
+            owners += [arc.id, b]  # type: ignore[union-attr]
+        out[side] = tuple(owners)
+    return out
 
 
 def _start_of(frame: str) -> tuple[str, str] | None:
@@ -158,6 +239,23 @@ def map_to_robot(graph: StrategyGraph, robot: Robot) -> RobotMapping:
         # Object frames (not human, force or contact frames of the model).
         return kinds.get(f, "object") == "object" and f.split("/", 1)[0] in kinds
 
+    # Human wrists go onto the wrist-correspondence frames (frames declared "robot" stay).
+    corr = {
+        f"{s}/wrist": f"{s}/{HUMAN_WRIST}"
+        for s in robot.arms
+        if f"{s}/{HUMAN_WRIST}" in robot.frames and kinds.get(f"{s}/wrist", "human") == "human"
+    }
+
+    def rename(f: str) -> str:
+        st = _start_of(f)
+        if st is not None:
+            return f"start@{st[0]}/{corr[st[1]]}" if st[1] in corr else f
+        return corr.get(f, f)
+
+    human_sides = [s for s in robot.arms if kinds.get(f"{s}/wrist", "human") == "human"]
+    phases = rest_phases(graph, human_sides)
+    resting = {(side, owner) for side, owners in phases.items() for owner in owners}
+    frame_map: dict[str, str] = {}
     deferred: list[DeferredConstraint] = []
     quality: list[tuple[str, GraspQualityConstraint]] = []
     sides: set[str] = set()
@@ -172,6 +270,9 @@ def map_to_robot(graph: StrategyGraph, robot: Robot) -> RobotMapping:
             return False
 
         if isinstance(c, _POSE):
+            hands = {(_start_of(f) or (None, f))[1] for f in c.frames}
+            if any((s, owner) in resting and f"{s}/wrist" in hands for s in robot.arms):
+                return defer(REST)
             bad = [f for f in c.frames if not frame_ok(f)]
             if bad:
                 kind = kinds.get(_start_of(bad[0])[1] if _start_of(bad[0]) else bad[0], "human")
@@ -181,6 +282,8 @@ def map_to_robot(graph: StrategyGraph, robot: Robot) -> RobotMapping:
                 g = st[1] if st else f
                 if g in hand_frames:
                     sides.add(g.split("/", 1)[0])
+                if rename(f) != f:
+                    frame_map[f] = rename(f)
             return True
         if isinstance(c, GraspQualityConstraint):
             quality.append((owner, c))
@@ -193,14 +296,12 @@ def map_to_robot(graph: StrategyGraph, robot: Robot) -> RobotMapping:
             return defer(f"{RELAX}: configuration of human joints")
         return defer(f"{RELAX}: {c.kind} constraint")
 
-    planned = [
-        (
-            n.id,
-            tuple(c for c in n.constraints if keep(c)),
-        )
-        for n in graph.nodes
-    ]
-    planned_arcs = [(a.id, tuple(c for c in a.constraints if keep(c))) for a in graph.arcs]
+    def mapped(c: Constraint) -> Constraint:
+        frames = tuple(rename(f) for f in c.frames)
+        return c if frames == c.frames else replace(c, frames=frames)
+
+    planned = [(n.id, tuple(mapped(c) for c in n.constraints if keep(c))) for n in graph.nodes]
+    planned_arcs = [(a.id, tuple(mapped(c) for c in a.constraints if keep(c))) for a in graph.arcs]
     node_map = dict(planned)
     arc_map = dict(planned_arcs)
     g2 = replace(
@@ -235,7 +336,7 @@ def map_to_robot(graph: StrategyGraph, robot: Robot) -> RobotMapping:
         grasps.append(GraspEvent(obj, side, frame, owner, place, q))
         sides.add(side)
     starts = {
-        f.id: (f.node, f.of)
+        rename(f.id): (f.node, rename(f.of))
         for f in graph.frames
         if f.kind == "start" and f.node is not None and f.of is not None
     }
@@ -245,4 +346,5 @@ def map_to_robot(graph: StrategyGraph, robot: Robot) -> RobotMapping:
         tuple(s for s in robot.arms if s in sides),
         tuple(grasps),
         MappingProxyType(starts),
+        MappingProxyType(frame_map),
     )

@@ -154,6 +154,8 @@ def solve_ompl(
         return PlannerResult(False, np.zeros((0, d)), 0.0, "invalid_goal", "ompl")
     if seed is not None:
         _reseed(ou, int(seed))
+        if problem.reseed is not None:
+            problem.reseed(int(seed))
     ou.setLogLevel(ou.LogLevel.LOG_ERROR)
 
     rvss = ob.RealVectorStateSpace(d)
@@ -195,7 +197,9 @@ def solve_ompl(
         planner.setRange(float(planner_range))
     ss.setPlanner(planner)
     ss.setup()
-    status = ss.solve(float(time_limit))
+    # The time limit covers the set-up above, the solve and the simplification below (OMPL's
+    # own limit is for its solve alone; graph plans overran their limit by 15 % without this).
+    status = ss.solve(max(float(time_limit) - (time.perf_counter() - t0), 1e-3))
     solved = bool(status) and bool(ss.haveExactSolutionPath())
     if not solved:
         return PlannerResult(False, np.zeros((0, d)), time.perf_counter() - t0, "timeout", "ompl")
@@ -203,8 +207,9 @@ def solve_ompl(
     raw.interpolate()
     P_raw = _states(raw.getStates(), d)
     P = P_raw
-    if simplify:
-        ss.simplifySolution()
+    left = float(time_limit) - (time.perf_counter() - t0)
+    if simplify and left > 0:
+        ss.simplifySolution(left)
         path = ss.getSolutionPath()
         path.interpolate()
         P = _states(path.getStates(), d)

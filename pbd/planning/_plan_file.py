@@ -54,7 +54,7 @@ from pbd.simulation import (
 )
 from pbd.world import Robot, Scene, load_robot, load_scene, scene_path
 
-__all__ = ["add_plan_arguments", "one_line", "plan_to_file", "run_plan_args"]
+__all__ = ["add_plan_arguments", "one_line", "path_check", "plan_to_file", "run_plan_args"]
 
 PATH_TOL = 1e-3
 REPLAY_TOL = 1e-2
@@ -80,7 +80,12 @@ def _write_text(path: Path, text: str) -> None:
 
 
 def _windows(graph: StrategyGraph, sp: Any) -> list[tuple[tuple[float, float], list]]:
-    """(window, active planned constraints) for every reached node and planned segment."""
+    """(window, active planned constraints) for every reached node and planned segment.
+
+    Constraints the planner relaxed (first-arc constraints the robot's start violates,
+    ``PlanResult.relaxed``) are left out: the plan does not claim them.
+    """
+    relaxed = set(getattr(sp.result, "relaxed", ()))
     out = []
     for n in graph.nodes:
         if n.id in sp.node_times:
@@ -92,7 +97,7 @@ def _windows(graph: StrategyGraph, sp: Any) -> list[tuple[tuple[float, float], l
             (x for x in graph.arcs if f"{x.from_node}->{x.to_node}" == aid), None
         )
         if a is not None:
-            out.append((w, [c for c in a.constraints if c.active]))
+            out.append((w, [c for c in a.constraints if c.active and c.id not in relaxed]))
     return out
 
 
@@ -110,6 +115,34 @@ def _check_dict(chk: Any) -> dict[str, Any]:
         "unchecked": [o.constraint_id for o in chk.unchecked],
         "max_distance": {o.constraint_id: round(o.max_distance, 6) for o in chk.outcomes},
     }
+
+
+def path_check(
+    sp: Any, robot: Robot, scene: Scene, plan: Any = None
+) -> tuple[list, ReplayStateBuilder, dict[str, Any]]:
+    """The ``path_check`` of a :class:`~pbd.planning.ScenePlan` (module docstring).
+
+    Returns ``(windows, state builder, summary dict)``; the dict has ``ok`` (planned constraints
+    hold on the dense plan), ``collisions`` (count of unexpected contacts), the step sizes and
+    the violated constraints. ``plan`` defaults to ``sp.plan``.
+    """
+    plan = sp.plan if plan is None else plan
+    windows = _windows(sp.mapping.graph, sp)
+    builder = ReplayStateBuilder(robot, scene, extra_poses=sp.start_poses)
+    chk = check_constraints(_as_replay(plan), windows, builder, tol=PATH_TOL)
+    d, a = step_sizes(plan, robot.kinematics())
+    collisions = (
+        sp.collision.plan_collisions(plan, sp.touch_from) if sp.collision is not None else []
+    )
+    doc = {
+        **_check_dict(chk),
+        "tolerance": PATH_TOL,
+        "max_step_m": round(float(d.max()) if d.size else 0.0, 6),
+        "max_step_deg": round(math.degrees(float(a.max())) if a.size else 0.0, 6),
+        "collisions": len(collisions),
+        "first_collision": list(collisions[0]) if collisions else None,
+    }
+    return windows, builder, doc
 
 
 def plan_to_file(
@@ -186,14 +219,8 @@ def plan_to_file(
     out_mcap.parent.mkdir(parents=True, exist_ok=True)
     write_robot_plan(out_mcap, plan, rob, scene_yaml)
 
-    windows = _windows(sp.mapping.graph, sp)
-    builder = ReplayStateBuilder(rob, sc, extra_poses=sp.start_poses)
-    path_chk = check_constraints(_as_replay(plan), windows, builder, tol=PATH_TOL)
-    d, a = step_sizes(plan, rob.kinematics())
-    collisions = (
-        sp.collision.plan_collisions(plan, sp.touch_from) if sp.collision is not None else []
-    )
-    path_ok = path_chk.ok and not collisions
+    windows, builder, path_doc = path_check(sp, rob, sc, plan)
+    path_ok = path_doc["ok"] and not path_doc["collisions"]
     quality = {}
     for g in sp.mapping.grasps:
         if g.quality.id in sp.grasp_qualities:
@@ -234,14 +261,7 @@ def plan_to_file(
         "samples": int(plan.n),
         "constraint_stats": stats,
         "relaxed_at_start": list(res.relaxed),
-        "path_check": {
-            **_check_dict(path_chk),
-            "tolerance": PATH_TOL,
-            "max_step_m": round(float(d.max()) if d.size else 0.0, 6),
-            "max_step_deg": round(math.degrees(float(a.max())) if a.size else 0.0, 6),
-            "collisions": len(collisions),
-            "first_collision": list(collisions[0]) if collisions else None,
-        },
+        "path_check": path_doc,
         "grasp_quality": quality,
         "deferred": sp.mapping.deferred_summary(),
     }

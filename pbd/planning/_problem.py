@@ -69,6 +69,10 @@ class ConstrainedProblem:
     full : callable ``x -> (dof,)``, optional
         Maps a problem configuration to the full robot configuration (planning a subset of
         the joints); identity when omitted.
+    reseed : callable ``int -> None``, optional
+        Re-seeds the randomness of ``project`` (RGD); the planners call it with a seed drawn
+        from their own generator at the start of every solve, so a solve depends on its seed
+        only, not on earlier solves of the same problem object.
     """
 
     lower: Vector
@@ -85,6 +89,7 @@ class ConstrainedProblem:
     resolution: float = 0.01
     name: str = "problem"
     full: Callable[[Vector], Vector] | None = None
+    reseed: Callable[[int], None] | None = None
     _defaults: dict = field(default_factory=dict, repr=False)
 
     def __post_init__(self) -> None:
@@ -228,6 +233,9 @@ class ConstrainedProblem:
         def free(x: Vector) -> bool:
             return bool(collision_free(full(x)))
 
+        def reseed(seed: int) -> None:
+            projector.rng = np.random.default_rng(seed)
+
         far = None if too_far is None else (lambda a, b: bool(too_far(full(a), full(b))))
         return cls(
             lower=lower[idx],
@@ -244,6 +252,7 @@ class ConstrainedProblem:
             resolution=resolution,
             name=name,
             full=full,
+            reseed=reseed,
         )
 
 

@@ -64,6 +64,7 @@ def project_newton(
     max_iter: int = 50,
     damping: float = 1e-6,
     max_step: float = 0.5,
+    margin: float = 0.0,
 ) -> ProjectionResult:
     """Damped least squares projection on ``residual(q) -> (r (k,), J (k, dof))``.
 
@@ -84,6 +85,13 @@ def project_newton(
         Levenberg-Marquardt damping added to ``J J^T`` (scaled by ``|r|^2``).
     max_step : float
         Largest joint change per iteration (rad or m); longer steps are scaled down.
+    margin : float
+        Aim this far past the nearest region point (each non-zero 3-row block of ``r`` is
+        lengthened by ``margin``; rows of obeyed constraints stay zero): a configuration pulled
+        exactly onto one region's boundary leaves it again on the next step for another
+        region, so with many regions the plain iteration creeps along the boundaries; aimed
+        slightly inside, a constraint that holds keeps holding. Use it only with regions
+        thicker than ``margin`` (or follow with a plain projection).
     """
     q = np.clip(np.asarray(q0, dtype=np.float64).copy(), lower, upper)
     lo = np.asarray(lower, dtype=np.float64)
@@ -95,6 +103,10 @@ def project_newton(
         err = _block_max(r)
         if err <= tol:
             return ProjectionResult(True, q, it - 1, err)
+        if margin > 0 and r.size % 3 == 0:
+            b = r.reshape(-1, 3)
+            nb = np.linalg.norm(b, axis=1, keepdims=True)
+            r = (b * (1.0 + margin / np.where(nb > 0, nb, np.inf))).reshape(-1)
         lam = damping + 1e-3 * float(r @ r)
         if r.size == 1:
             # One row (a scalar constraint such as |x| - 1): the solve is a division.
@@ -184,6 +196,9 @@ class ConstraintProjector:
         Iteration budgets.
     rgd_step : float
         Initial RGD step (rad or m).
+    margin : float
+        Newton first aims ``margin`` inside the regions (:func:`project_newton`), then, if
+        that does not succeed, projects plainly from there; 0: plain only.
     active : array_like of int, optional
         Joints the projection may move (default all); the others keep their values.
     """
@@ -200,6 +215,7 @@ class ConstraintProjector:
         rgd_iter: int = 100,
         rgd_step: float = 0.05,
         active: ArrayLike | None = None,
+        margin: float = 0.0,
     ):
         self.constraints = constraints
         self.lower = np.asarray(lower, dtype=np.float64)
@@ -213,6 +229,7 @@ class ConstraintProjector:
         self.newton_iter = newton_iter
         self.rgd_iter = rgd_iter
         self.rgd_step = rgd_step
+        self.margin = float(margin)
 
     def _residual(self, q: NDArray[np.float64]) -> tuple[NDArray, NDArray]:
         r, J = self.constraints.residual(q)
@@ -228,15 +245,28 @@ class ConstraintProjector:
         q = np.clip(q, lower, upper)
         iters = 0
         if cc.gradient_columns.size:
-            res = project_newton(
-                q,
-                self._residual,
-                lower,
-                upper,
-                tol=self.tol,
-                max_iter=self.newton_iter,
-            )
-            q, iters = res.q, res.iterations
+            res = None
+            if self.margin > 0:
+                res = project_newton(
+                    q,
+                    self._residual,
+                    lower,
+                    upper,
+                    tol=self.tol,
+                    max_iter=self.newton_iter,
+                    margin=self.margin,
+                )
+                q, iters = res.q, res.iterations
+            if res is None or not res.success:
+                res = project_newton(
+                    q,
+                    self._residual,
+                    lower,
+                    upper,
+                    tol=self.tol,
+                    max_iter=self.newton_iter,
+                )
+                q, iters = res.q, iters + res.iterations
         d = cc.distances(q[None])[0]
         worst = float(d.max(initial=0.0))
         if worst <= self.tol:

@@ -49,6 +49,12 @@ __all__ = [
 
 FINGERS = ("thumb", "index", "middle", "ring", "little")
 
+#: Planner tolerance (m, rad): half the plan stage's path check (1e-3; the dense plan between
+#: planned states deviates a little more). Learned regions are fitted to *tracked* object poses
+#: (vision noise up to 5 mm / 2 deg) and hold in the true scene only up to that noise; in the
+#: demonstrated scenes their intersections come within a few 1e-4 of feasible, not 1e-4.
+PLAN_TOL = 5e-4
+
 
 def _hand_links(robot: Robot, side: str) -> list[str]:
     """Links of ``side``'s hand with geometry (wrist, palm and fingers)."""
@@ -364,6 +370,7 @@ def plan_in_scene(
     backend: str = "cbirrt",
     joint_speed: float = 0.5,
     goal_rounds: int = 3,
+    tol: float = PLAN_TOL,
 ) -> ScenePlan:
     """Plan ``graph`` for ``robot`` in ``scene`` (module docstring); failures are results.
 
@@ -383,6 +390,8 @@ def plan_in_scene(
         Largest joint speed of the timed plan, rad/s.
     goal_rounds : int
         Goal-sampling rounds at a node with an empty goal set before backtracking.
+    tol : float
+        Constraint tolerance of the planner (m, rad; :data:`PLAN_TOL`).
     """
     mapping = map_to_robot(graph, robot)
     kin = robot.kinematics()
@@ -411,7 +420,7 @@ def plan_in_scene(
         start_frames=mapping.start_frames,
         collision_factory=coll.checker,
         goal_rounds=goal_rounds,
-        tol=1e-4,
+        tol=tol,
     )
     res = planner.plan(mapping.graph, q_start, rng=seed)
     paths = [sg.path for sg in res.segments] or [q_start[None]]

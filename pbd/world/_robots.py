@@ -36,6 +36,18 @@ collision matrix (``compute_default_collisions``), over the links with geometry:
   pair (at most :data:`ALWAYS_MAX_BATCHES`);
 * ``srdf``: the SRDF's ``disable_collisions`` pairs when the YAML names one.
 
+Wrist correspondence (the geometric part of the thesis's §4.3 correspondence): every hand with
+``<side>/wrist``, the grasp-centre frames ``<side>/palm``, ``<side>/{thumb,index,middle}.tip``
+and finger joints named like the human hand's (``<side>_<finger>_<joint>``, the anthropomorphic
+hands) gets a frame ``<side>/human_wrist`` on its wrist link (not in the YAML, whose schema
+names only the standard frames): the pose of a human (:class:`pbd.world.HumanHand`) wrist at
+which the human hand and the robot hand have the same **grasp centre** — the mean of the palm
+centre and the thumb, index and middle fingertips, both hands in the power-grasp prototype
+posture (:data:`GRASP_CENTRE_POSTURE`; robot joints take the human values by name, clipped to
+their limits) — with the wrist axes shared. Human wrist constraints of a learned model are
+planned on this frame (:func:`pbd.planning.map_to_robot`). Adero's 1.5x hand: 33 mm towards
+the fingertips, 12 mm radial and 32 mm palmar of the robot wrist.
+
 Pairs never seen in collision stay checked (MoveIt's optional "never" step is not applied: a
 claim of absence from samples, and the broad phase makes such pairs cheap). So the pairs that can
 collide are checked: links two or more joints apart on one arm (iiwa links 1-3, 2-4, 3-5 do
@@ -78,6 +90,12 @@ ALWAYS_FRACTION = 0.95
 ALWAYS_BATCH = 200
 ALWAYS_MAX_BATCHES = 10
 ALWAYS_SEED = 0
+
+#: ``<side>/human_wrist``: the wrist-correspondence frame (module docstring).
+HUMAN_WRIST = "human_wrist"
+#: The posture (:data:`pbd.world.POSTURES`) and hand frames that define the grasp centre.
+GRASP_CENTRE_POSTURE = "power_cylindrical"
+GRASP_CENTRE_FRAMES = ("palm", "thumb.tip", "index.tip", "middle.tip")
 
 
 @dataclass(frozen=True, eq=False)
@@ -319,6 +337,41 @@ def _disabled_collisions(
     return reasons
 
 
+def grasp_centre(poses: dict[str, NDArray[np.float64]], side: str) -> NDArray[np.float64]:
+    """The grasp centre ``(3,)``: mean position of ``side``'s :data:`GRASP_CENTRE_FRAMES` in
+    ``poses`` (frame -> ``(4, 4)`` in any common reference frame)."""
+    return np.mean([np.asarray(poses[f"{side}/{f}"])[:3, 3] for f in GRASP_CENTRE_FRAMES], axis=0)
+
+
+def _human_wrist_offset(
+    kin: Kinematics, frames: dict[str, RobotFrame], side: str
+) -> NDArray[np.float64] | None:
+    """``T_wrist_humanwrist`` ``(4, 4)`` of ``side``'s hand (module docstring, wrist
+    correspondence), or None for a hand without the grasp-centre frames or human-named joints."""
+    from pbd.world._hand import POSTURES, HumanHand
+
+    need = [f"{side}/wrist", *(f"{side}/{f}" for f in GRASP_CENTRE_FRAMES)]
+    if any(f not in frames for f in need):
+        return None
+    human = HumanHand(side)
+    qh = np.asarray(POSTURES[GRASP_CENTRE_POSTURE], dtype=np.float64)
+    c_h = grasp_centre({k: v[0] for k, v in human.frame_poses(qh[None]).items()}, side)
+    q = np.clip(np.zeros(kin.dof), kin.lower, kin.upper)
+    named = [n for n in human.joint_names if n in kin.joint_names]
+    if not named:
+        return None
+    for v, n in zip(qh, human.joint_names, strict=True):
+        if n in kin.joint_names:
+            j = kin.joint_names.index(n)
+            q[j] = np.clip(v, kin.lower[j], kin.upper[j])
+    P = {f: kin.frame_pose(q, f) for f in need}
+    Tinv = np.linalg.inv(P[need[0]])
+    c_r = grasp_centre({f: Tinv @ P[f] for f in need[1:]}, side)
+    T = np.eye(4)
+    T[:3, 3] = c_r - c_h
+    return T
+
+
 def _path_joints(
     root: str, tip: str, parents: dict[str, str | None], joint_of: dict[str, str]
 ) -> list[str]:
@@ -379,6 +432,12 @@ def _load(path: Path) -> Robot:
         )
     kin = Kinematics(text, frames={n: (f.link, f.T_link_frame) for n, f in frames.items()})
     jn = kin.joint_names
+    for side in doc.get("hands", {}):
+        T = _human_wrist_offset(kin, frames, side)
+        if T is not None:
+            w = frames[f"{side}/wrist"]
+            hw = f"{side}/{HUMAN_WRIST}"
+            frames[hw] = RobotFrame(hw, w.link, _frozen(w.T_link_frame @ T))
 
     def indices(joints: list[str]) -> tuple[int, ...]:
         return tuple(jn.index(j) for j in joints if j in jn)

@@ -211,8 +211,9 @@ def test_meshed_regions_have_their_vertices_on_the_region(region):
     assert shape.kind == "mesh"
     V, F = shape.mesh()
     assert F.shape[1] == 3 and F.max() < len(V)
-    # Every vertex lies in the region (up to the margin approximation of dilated hulls)...
-    tol = 1e-9 if getattr(region, "margin", 0.0) == 0 else 2e-3
+    # Every vertex lies in the region (up to the margin approximation of dilated hulls; a
+    # hull's dict form rounds its points to 1 µm)...
+    tol = 2e-6 if getattr(region, "margin", 0.0) == 0 else 2e-3
     assert region.distance(V).max() < tol
     # ... and the vertices span it: samples are near the mesh's bounding box.
     S = region.sample(200, np.random.default_rng(0))
