@@ -1,5 +1,6 @@
 # Stage report (DESIGN.md §5): segmentation + preliminary model -> results/<task>/report.md
-# with pictures (segmentation plot, learned regions in the scene).
+# with pictures (segmentation plot, learned regions in the scene) and the plan of the model in a
+# fresh scene sample (result, checks, key frames).
 
 
 rule report:
@@ -8,6 +9,8 @@ rule report:
         segmentation=rules.segment.output,
         model=rules.deduce.output.model,
         summary=rules.deduce.output.summary,
+        plan=rules.plan.output.summary,
+        frames=rules.plan_frames.output,
     output:
         "results/{task}/report.md",
     log:
@@ -17,4 +20,5 @@ rule report:
     shell:
         "python -m stages.report {input.demos} --task {wildcards.task} "
         "--segmentation {input.segmentation} --model {input.model} "
-        "--summary {input.summary} --out {output} > {log} 2>&1"
+        "--summary {input.summary} --plan-summary {input.plan} --plan-frames {input.frames} "
+        "--out {output} > {log} 2>&1"

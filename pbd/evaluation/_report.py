@@ -237,7 +237,7 @@ def plan_section(
         ["result", verdict],
         ["robot / scene / seed", f"{s.get('robot')} / {s.get('scene')} / {s.get('seed')}"],
         ["planning time (s)", f"{s.get('planning_time')} (limit {s.get('time_limit')})"],
-        ["progress", f"{s.get('progress', -1) + 1} of {len(s.get('order', [])) - 1} subgoals"],
+        ["subgoals reached", f"{s.get('progress', 0)} of {len(s.get('order', [])) - 1}"],
         [
             "path re-check (1 cm / 1°)",
             f"{'ok' if path.get('ok') else 'violations: ' + ', '.join(path.get('violated', []))}, "

@@ -115,7 +115,7 @@ def test_plan_section_reports_result_checks_and_frames(tmp_path):
     }
     text = plan_section(ok, [frame], tmp_path, plan_mcap="results/pour_in/plan/plan.mcap")
     assert "**solved**" in text and "adero / pour_in / 3" in text
-    assert "3 of 3 subgoals" in text and "ok, 0 collisions" in text
+    assert "| subgoals reached | 2 of 3 |" in text and "ok, 0 collisions" in text
     assert "`results/pour_in/plan/plan.mcap`" in text and "![n1](plan/frames/n1.png)" in text
     bad = {
         **ok,
