@@ -191,6 +191,16 @@ class DeduceParams:
         Which contact frames (§4.2.2) join the frame set: ``"tips"`` those of fingertips
         (distal phalanges) and of objects touching objects, ``"all"`` also those of the palm
         and the proximal and middle phalanges (many, and rarely what a task is relative to).
+    noise_sigmas : float
+        Learned pose regions are enlarged by this many standard deviations of the measurement
+        noise of their frames (:func:`_noise_margin`; 0 keeps the tight fit). The regions are
+        fitted to *measured* poses, while a planner (and the demonstrated scene itself) has
+        the true ones: a pause sees only a few 15 Hz camera frames, so a tight hull need not
+        hold the true value.
+    vision_noise, tracker_noise : tuple of float
+        Per-axis standard deviation of position (m) and orientation (rad) of vision-tracked
+        object poses and of the wrist trackers (§4.1.1, DESIGN §11: 1 mm / 0.5°,
+        0.18 mm / 0.5°).
     kinds : mapping of str to tuple of str
         Region kinds per constraint type (default :data:`DEFAULT_KINDS`).
     fit_options : mapping
@@ -208,6 +218,9 @@ class DeduceParams:
     grasp_quality_max: float = 1.0e6
     grasp_quality_samples: int = 5
     contact_frame_bodies: str = "tips"
+    noise_sigmas: float = 3.0
+    vision_noise: tuple[float, float] = (1.0e-3, 0.0087)
+    tracker_noise: tuple[float, float] = (0.18e-3, 0.0087)
     kinds: Mapping[str, tuple[str, ...]] = field(default_factory=lambda: dict(DEFAULT_KINDS))
     fit_options: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
 
@@ -231,6 +244,13 @@ class DeduceParams:
             )
         if int(self.grasp_quality_samples) < 1:
             raise PbdError("deduce: grasp_quality_samples must be >= 1")
+        if not self.noise_sigmas >= 0:
+            raise PbdError(f"deduce: noise_sigmas must be >= 0, got {self.noise_sigmas!r}")
+        for name in ("vision_noise", "tracker_noise"):
+            v = tuple(float(x) for x in getattr(self, name))
+            if len(v) != 2 or min(v) < 0:
+                raise PbdError(f"deduce: {name} must be (position m, orientation rad) >= 0")
+            object.__setattr__(self, name, v)
         for name in ("contact_support", "force_support"):
             if not 0 <= getattr(self, name) <= 1:
                 raise PbdError(f"deduce: {name} must lie in [0, 1], got {getattr(self, name)!r}")
@@ -253,6 +273,8 @@ class DeduceParams:
         d = asdict(self)
         d["kinds"] = {k: list(v) for k, v in self.kinds.items()}
         d["fit_options"] = {k: dict(v) for k, v in dict(self.fit_options).items()}
+        d["vision_noise"] = list(self.vision_noise)
+        d["tracker_noise"] = list(self.tracker_noise)
         return d
 
 
@@ -1030,8 +1052,13 @@ def deduce_with_report(
             own_pool.shutdown()
     log.info("deduce: %d constraints, %d distinct value sets fitted", len(pending), len(jobs))
     by_owner: dict[str, list[Constraint]] = {}
+    tracked = {i for i in names if any(w.state.poses[i].ndim == 3 for w in worlds)}
+    parents = {cf.id: cf.parent for cf in contact_frames}
     for owner, probe, vals, job in pending:
         region = _take_in(regions[job], vals)
+        margin = _noise_margin(probe, vals, tracked, parents, p)
+        if margin > 0:
+            region = region.enlarge(margin)
         by_owner.setdefault(owner, []).append(replace(probe, region=region))
 
     for owner, k, kind, arg in extras:
@@ -1142,6 +1169,48 @@ def deduce_with_report(
         notes=tuple(notes),
     )
     return graph, report
+
+
+def _frame_noise(
+    frame: str, tracked: set[str], parents: Mapping[str, str], p: DeduceParams
+) -> tuple[float, float]:
+    """Per-axis measurement noise (position m, orientation rad) of a frame's pose."""
+    if frame == WORLD:
+        return 0.0, 0.0
+    if frame.startswith("start@"):  # frozen at one step: that step's noise
+        return _frame_noise(frame.split("/", 1)[1], tracked, parents, p)
+    if frame in parents:
+        return _frame_noise(parents[frame], tracked, parents, p)
+    inst = frame.partition("/")[0]
+    if inst in ("left", "right"):
+        return p.tracker_noise
+    return p.vision_noise if inst in tracked else (0.0, 0.0)
+
+
+def _noise_margin(
+    c: Constraint,
+    vals: NDArray[np.float64],
+    tracked: set[str],
+    parents: Mapping[str, str],
+    p: DeduceParams,
+) -> float:
+    """How far to enlarge a pose region for the measurement noise of its frames.
+
+    ``noise_sigmas`` times the noise of the value: position ``p_e1 - p_e2`` in e3's axes
+    gets both positions' noise plus e3's orientation noise times the lever ``|value|``;
+    orientation and direction values get the orientation noise of e1 and e3. Other types
+    (forces, contacts, configurations) are not enlarged.
+    """
+    if p.noise_sigmas <= 0 or c.kind not in ("position", "orientation", "direction"):
+        return 0.0
+    e1, e2, e3 = (tuple(c.frames) + (c.frames[-1],) * 3)[:3]
+    n1, n2, n3 = (_frame_noise(f, tracked, parents, p) for f in (e1, e2, e3))
+    if c.kind == "position":
+        lever = float(np.max(np.linalg.norm(vals, axis=1))) if vals.size else 0.0
+        sigma = n1[0] + n2[0] + n3[1] * lever
+    else:
+        sigma = n1[1] + n3[1]
+    return float(p.noise_sigmas * sigma)
 
 
 def _contact_frame_segment(frame_id: str) -> int | None:

@@ -122,7 +122,10 @@ class ConvexHull(Region):
     weights (the thesis's Eq. 3.42 weights over all extreme points are not uniform); with
     ``margin > 0`` by rejection: full-rank hulls propose from the hull scaled about an interior
     point (which holds the dilation; acceptance near 1 for small margins), degenerate ones from
-    the margin-padded bounding box in the principal frame.
+    the margin-padded bounding box in the principal frame. A margin above half the hull's
+    inradius (a tight fit enlarged by measurement noise) makes that proposal hopeless: such
+    hulls are sampled as a hull point plus a uniform offset in the margin ball (inside, but
+    not uniform).
     ``volume`` / ``surface_area``: Qhull for ``margin = 0``; the Steiner formula
     ``V + 2 V2 m + pi V1 m^2 + 4/3 pi m^3`` (and its derivative) for ``k <= 3``, exact for any
     margin and rank; otherwise the volume is a Monte Carlo estimate with a fixed seed and the
@@ -263,11 +266,33 @@ class ConvexHull(Region):
                 self._table = _simplices(self.points)
             return _simplex_sample(self.points, n, rng, self._table)
         if self.rank == self._k and self._k >= 2:
+            if self.margin > 0.5 * self._inradius():
+                return self._minkowski_sample(n, rng)
             return self._scaled_rejection(n, rng)[0]
         if self.margin == 0:  # k == 1 full rank: an interval
             lo, hi = self._iv
             return self._mu + rng.uniform(lo, hi, (n, 1)) * self._U.T
         return self._rejection(n, rng)
+
+    def _inradius(self) -> float:
+        """Least facet distance ``rho`` of the vertex mean (full-rank hulls)."""
+        c = self.points.mean(axis=0)
+        A = ((c - self._mu) @ self._U)[None]
+        return float(-(A @ self._eq[:, :-1].T + self._eq[:, -1]).max())
+
+    def _minkowski_sample(self, n: int, rng: np.random.Generator) -> NDArray[np.float64]:
+        """A hull point plus a uniform offset in the margin ball: always inside, not uniform.
+
+        Used when the margin dwarfs the hull (e.g. a tight fit enlarged by measurement noise):
+        the scaled-hull proposal of :meth:`_scaled_rejection` would then accept almost nothing.
+        """
+        if self._table is None:
+            self._table = _simplices(self.points)
+        X = _simplex_sample(self.points, n, rng, self._table)
+        d = rng.normal(size=(n, self._k))
+        d /= np.linalg.norm(d, axis=1, keepdims=True)
+        r = self.margin * rng.uniform(0.0, 1.0, (n, 1)) ** (1.0 / self._k)
+        return X + d * r
 
     def _scaled_rejection(self, n: int, rng: np.random.Generator) -> tuple[NDArray, float]:
         """Uniform samples of a full-rank dilated hull and the acceptance rate.
