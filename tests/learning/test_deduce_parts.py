@@ -71,3 +71,40 @@ def test_screened_fit_holds_every_point_and_is_no_worse_than_the_hull(shape):
         full = fit_best(P, kinds=("cylinder",)).surface_area()
         assert region.kind != "convex_hull"
         assert region.surface_area() <= REFINE_RATIO * full
+
+
+def test_noise_margin_follows_the_frames_noise():
+    from pbd.constraints import OrientationConstraint, PositionConstraint
+    from pbd.learning import DeduceParams
+    from pbd.learning._deduce import _noise_margin
+    from pbd.regions import Hypercube
+
+    p = DeduceParams()
+    box = Hypercube([0.0] * 3, [0.0] * 3, [0.0] * 3)
+    vals = np.array([[0.3, 0.0, 0.0], [0.0, 0.4, 0.0]])
+    pos = PositionConstraint(id="a", frames=("right/wrist", "cup/top", "cup/top"), region=box)
+    # wrist tracker + vision position, vision orientation times the 0.4 m lever, 3 sigma
+    want = 3 * (0.18e-3 + 1e-3 + 0.0087 * 0.4)
+    assert _noise_margin(pos, vals, {"cup"}, {}, p) == pytest.approx(want)
+    # An untracked (static) object and the world carry no noise.
+    assert _noise_margin(pos, vals, set(), {}, p) == pytest.approx(3 * 0.18e-3)
+    ori = OrientationConstraint(id="b", frames=("cup/top", "world", "world"), region=box)
+    assert _noise_margin(ori, vals, {"cup"}, {}, p) == pytest.approx(3 * 0.0087)
+    assert _noise_margin(ori, vals, {"cup"}, {}, DeduceParams(noise_sigmas=0)) == 0.0
+    # A start frame and a contact frame have the noise of what they are frozen from / fixed to.
+    start = PositionConstraint(id="c", frames=("world", "start@n1/cup/top", "world"), region=box)
+    assert _noise_margin(start, vals, {"cup"}, {}, p) == pytest.approx(3 * 1e-3)
+    contact = PositionConstraint(id="d", frames=("world", "contact/x@cup/s0", "world"), region=box)
+    assert _noise_margin(contact, vals, {"cup"}, {"contact/x@cup/s0": "cup"}, p) == pytest.approx(
+        3 * 1e-3
+    )
+
+
+def test_hull_with_a_margin_larger_than_itself_samples_inside():
+    from pbd.regions import ConvexHull
+
+    rng = np.random.default_rng(4)
+    h = ConvexHull(rng.normal(size=(30, 3)) * 1e-3, margin=0.01)
+    S = h.sample(500, rng)
+    assert S.shape == (500, 3) and np.all(h.contains(S))
+    assert np.linalg.norm(S, axis=1).max() > 0.005  # the margin ball is used, not just the hull
