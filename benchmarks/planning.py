@@ -38,10 +38,7 @@ the same machine.
 from __future__ import annotations
 
 import argparse
-import csv
-import os
 import sys
-import tempfile
 import time
 from collections import Counter
 from collections.abc import Callable
@@ -49,6 +46,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from _csvout import write_csv
 
 from pbd.constraints import ConstraintSet
 from pbd.planning import (
@@ -251,17 +249,7 @@ def bench_check(m: int = 170, reps: int = 500, seed: int = 0) -> list[dict]:
 
 
 def _write_csv(path: Path, rows: list[dict], fields: tuple[str, ...] = FIELDS) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", newline="") as f:
-            w = csv.DictWriter(f, fieldnames=fields)
-            w.writeheader()
-            w.writerows(rows)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    write_csv(path, rows, fields)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -43,8 +43,6 @@ times are machine dependent.
 from __future__ import annotations
 
 import argparse
-import csv
-import os
 import sys
 import tempfile
 import time
@@ -52,6 +50,7 @@ from collections import Counter
 from pathlib import Path
 
 import numpy as np
+from _csvout import write_csv
 
 DEFAULT_TASKS = ("pour_in", "bottle_in_crate", "grasp_pringles")
 FIELDS = (
@@ -86,17 +85,7 @@ STAT_FIELDS = ("task", "constraint", "success", "failure", "failure_rate")
 
 
 def _write_csv(path: Path, rows: list[dict], fields: tuple[str, ...]) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", newline="") as f:
-            w = csv.DictWriter(f, fieldnames=fields)
-            w.writeheader()
-            w.writerows(rows)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    write_csv(path, rows, fields)
 
 
 def demonstrated_scenes(task: str, results: Path = Path("results")) -> list:
