@@ -13,7 +13,7 @@ with a note), seed ``s`` plans the model for the task's robot with
 :func:`pbd.planning.plan_in_scene` (seed ``s``, the overall time limit, the stage's defaults
 otherwise) in
 
-* ``--scenes sampled`` (default): a fresh sample of the task's scene, as the ``plan`` stage
+* ``--scenes sampled`` (default): a fresh sample of the initial set's scene, as the ``plan`` stage
   draws it (``Scene.sample(default_rng(s))``, :func:`pbd.planning.plan_to_file`): object poses
   the teacher never used, where an over-specialised preliminary model may have no solution;
 * ``--scenes demonstrated``: the scene of demonstration ``s mod n`` (the ``scene.yaml``
@@ -133,7 +133,8 @@ def run_task(
         return None
     spec = load_task(task_file)
     graph = load_graph(model)
-    scene = load_scene(scene_path(spec.scene))
+    # The demonstrated scene distribution: the initial set's scene (as the plan rule uses).
+    scene = load_scene(scene_path(spec.scene_of("initial")))
     demos = demonstrated_scenes(task) if scenes == "demonstrated" else []
     if scenes == "demonstrated" and not demos:
         print(f"{task}: no demonstration scenes in results/{task}/ingest", file=sys.stderr)

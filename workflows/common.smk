@@ -13,6 +13,11 @@ def task_attr(task, attr):
     return getattr(load_task(task_file(task)), attr)
 
 
+def demo_scene(task, set_name="initial"):
+    """The scene a demonstration set was recorded in (the task scene unless the set has one)."""
+    return load_task(task_file(task)).scene_of(set_name)
+
+
 def demo_ids(task, set_name):
     """Demo ids (``demo_000``...) of a task's demonstration set, from its task file."""
     return load_task(task_file(task)).demo_ids(set_name)

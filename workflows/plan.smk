@@ -1,10 +1,11 @@
 # Stage plan (DESIGN.md §4.5, §6; thesis §3.4, §5.2): the preliminary model of a task planned
-# for the task's robot in a fresh sample of the task's scene -> results/<task>/plan/plan.mcap
+# for the task's robot in a fresh sample of the initial demonstrations' scene distribution
+# -> results/<task>/plan/plan.mcap
 # and summary.yaml (success, progress, reason, planning time, per-constraint statistics,
 # path re-check, physics replay, deferred constraints). The stage exits 1 when planning fails;
 # the rule keeps that result (the report shows it) and fails only without a summary.
 # rule plan_frames renders key frames of the plan with `pbd render-plan`.
-# task_file() and task_attr() come from workflows/common.smk, rules.deduce from workflows/deduce.smk.
+# task_file(), task_attr() and demo_scene() come from workflows/common.smk, rules.deduce from workflows/deduce.smk.
 
 
 rule plan:
@@ -19,7 +20,7 @@ rule plan:
     conda:
         "envs/pbd.yaml"
     params:
-        scene=lambda wc: task_attr(wc.task, "scene"),
+        scene=lambda wc: demo_scene(wc.task, "initial"),
         robot=lambda wc: task_attr(wc.task, "robot"),
         seed=config.get("plan_seed", 0),
         time_limit=config.get("plan_time_limit", 30),

@@ -54,7 +54,13 @@ def test_every_design_task_and_grasp_scene_has_a_task_file():
     names = set(list_tasks())
     grasp_scenes = {p.stem for p in SCENES_DIR.glob("grasp_*.yaml")}
     assert EXPECTED <= names
-    assert grasp_scenes and grasp_scenes <= names
+    # A grasp scene is a task's scene, or the scene a task's demonstration set is recorded in
+    # (the teaching scene of §5.2.1: the fixed pose with small variation).
+    used = names | {
+        load_task(task_path(n)).scene_of(s) for n in names for s in load_task(task_path(n)).sets
+    }
+    assert grasp_scenes and grasp_scenes <= used
+    assert {n for n in names if n.startswith("grasp_")} <= grasp_scenes
 
 
 @pytest.mark.parametrize("name", list_tasks())
