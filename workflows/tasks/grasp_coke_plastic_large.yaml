@@ -7,7 +7,7 @@ robot: adero
 constraint_set: 1
 hands: [right]
 demonstrations:
-  initial: {synthesize: {script: script, n: 5, seed: 11, mistakes: 0.1}}
+  initial: {synthesize: {script: script, n: 5, seed: 11, mistakes: 0.1, scene: grasp_coke_plastic_large_teach}}
   second: {synthesize: {script: second_script, n: 3, seed: 111}}
 script:
   - {kind: reach, name: pregrasp, hand: right, duration: [0.9, 1.3], posture: open, pause: [0.15, 0.4],
