@@ -156,6 +156,7 @@ def plan_to_file(
     *,
     summary: str | os.PathLike[str] | None = None,
     do_replay: bool = True,
+    goal_time: float = 2.0,
 ) -> dict[str, Any]:
     """Plan, write the MCAP and the summary, check (module docstring); returns the summary.
 
@@ -178,6 +179,10 @@ def plan_to_file(
         Default ``summary.yaml`` next to ``out_mcap``.
     do_replay : bool
         Run the physics replay.
+    goal_time : float
+        Goal-sampling budget per node, s (:func:`plan_in_scene`). Sampling stops at
+        ``max_goals`` or this budget; a budget that is never hit makes the plan independent of
+        the machine's speed.
 
     Raises
     ------
@@ -193,7 +198,9 @@ def plan_to_file(
     if sample_scene:
         sc = sc.sample(rng)
     t0 = time.perf_counter()
-    sp = plan_in_scene(graph, sc, rob, seed=int(seed), time_limit=float(time_limit))
+    sp = plan_in_scene(
+        graph, sc, rob, seed=int(seed), time_limit=float(time_limit), goal_time=float(goal_time)
+    )
     res = sp.result
     plan = sp.plan
     sha = hashlib.sha256(Path(model_yaml).read_bytes()).hexdigest()

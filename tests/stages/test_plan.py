@@ -33,7 +33,11 @@ def grasp_model(tmp_path_factory):
 @pytest.fixture(scope="module")
 def planned(grasp_model, tmp_path_factory):
     out = tmp_path_factory.mktemp("plan") / "plan.mcap"
-    return out, run(grasp_model, "grasp_pringles", "adero", out, seed=0, time_limit=120)
+    # A goal budget that sampling never hits (it stops at max_goals): the same plan on a fast
+    # and on a loaded machine.
+    return out, run(
+        grasp_model, "grasp_pringles", "adero", out, seed=0, time_limit=300, goal_time=120
+    )
 
 
 def test_grasp_model_plans_checks_and_replays(planned, adero):
