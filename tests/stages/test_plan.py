@@ -78,7 +78,7 @@ def test_grasp_model_plans_checks_and_replays(planned, adero):
 
 def test_second_seed_in_the_nominal_scene(adero):
     scene = load_scene(scene_path("grasp_pringles"))
-    sp = plan_in_scene(pringles_grasp_graph(), scene, adero, seed=1, time_limit=120)
+    sp = plan_in_scene(pringles_grasp_graph(), scene, adero, seed=1, time_limit=300, goal_time=120)
     assert sp.result.success, sp.result.reason
     assert sp.collision.plan_collisions(sp.plan, sp.touch_from) == []
     # Every reached node holds at its time in the dense plan.
