@@ -16,7 +16,7 @@ otherwise) in
 * ``--scenes sampled`` (default): a fresh sample of the initial set's scene, as the ``plan`` stage
   draws it (``Scene.sample(default_rng(s))``, :func:`pbd.planning.plan_to_file`): object poses
   the teacher never used, where an over-specialised preliminary model may have no solution;
-* ``--scenes demonstrated``: the scene of demonstration ``s mod n`` (the ``scene.yaml``
+* ``--scenes demonstrated``: the scene of accepted demonstration ``s mod n`` (the ``scene.yaml``
   attached to ``results/<task>/ingest/initial/demo_*.mcap``), in which the model was learned.
  A run is ``planned`` when every node is reached and ``success`` when
 the path check of the plan stage also holds (planned constraints on the densified plan, no
@@ -89,14 +89,22 @@ def _write_csv(path: Path, rows: list[dict], fields: tuple[str, ...]) -> None:
 
 
 def demonstrated_scenes(task: str, results: Path = Path("results")) -> list:
-    """The scenes of the task's initial demonstrations (their attached ``scene.yaml``)."""
+    """The scenes of the task's initial demonstrations that the model was learned from (their
+    attached ``scene.yaml``): the demos segmentation accepted (``segmentation.yaml``), not the
+    rejected ones (a teacher mistake is not a demonstration of the task)."""
+    import yaml
     from mcap.reader import make_reader
 
     from pbd.io._mcapfile import read_attachments
     from pbd.world import load_scene
 
+    seg = results / task / "segment" / "segmentation.yaml"
+    with open(seg, encoding="utf-8") as f:
+        accepted = {d["id"] for d in yaml.safe_load(f)["demos"] if d["accepted"]}
     out = []
     for p in sorted((results / task / "ingest" / "initial").glob("demo_*.mcap")):
+        if p.stem not in accepted:
+            continue
         with open(p, "rb") as f:
             text = read_attachments(make_reader(f), str(p))["scene.yaml"]
         with tempfile.TemporaryDirectory() as d:

@@ -1,9 +1,11 @@
 # Stage synthesize (DESIGN.md §5): the synthetic teacher writes raw_demos/<task>/<set>/<demo>.mcap.
 # One job per demonstration (demo i is seeded with [seed, i], so a single file equals the one a
-# whole-set run writes); raw_demos() in common.smk gives the explicit file list of a set.
+# whole-set run writes); raw_demos() in common.smk gives the explicit file list of a set. The
+# set's scene file is an input too: editing a scene re-records its demonstrations.
 rule synthesize:
     input:
         task="workflows/tasks/{task}.yaml",
+        scene=lambda wc: f"workflows/scenes/{demo_scene(wc.task, wc.set)}.yaml",
     output:
         "raw_demos/{task}/{set}/{demo}.mcap",
     log:

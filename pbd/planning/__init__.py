@@ -66,6 +66,7 @@ from pbd.planning._projection import (
     project_newton,
     project_rgd,
 )
+from pbd.planning._reach import WristReach, demo_reachability, wrist_reachability
 from pbd.planning._robot_plan import (
     SceneCollision,
     ScenePlan,
@@ -86,6 +87,9 @@ __all__ = [
     "RobotMapping",
     "map_to_robot",
     "rest_phases",
+    "WristReach",
+    "demo_reachability",
+    "wrist_reachability",
     "SceneCollision",
     "add_plan_arguments",
     "one_line",

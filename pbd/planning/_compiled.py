@@ -53,7 +53,7 @@ from pbd.constraints import (
     PositionConstraint,
     WorldState,
 )
-from pbd.planning._regions import GenericGroup, RegionGroup, region_group
+from pbd.planning._regions import RegionGroup, region_group
 from pbd.planning._state import FrameResolver
 
 StateFactory = Callable[[NDArray[np.float64]], WorldState]
@@ -196,7 +196,7 @@ class CompiledConstraints:
         self._buckets: list[_RegionBucket] = []
         for cols in by_region.values():
             rg = region_group([self.constraints[j].region for j in cols])
-            grad = rg.projectable if isinstance(rg, GenericGroup) else np.ones(len(cols), bool)
+            grad = np.asarray(getattr(rg, "projectable", np.ones(len(cols), bool)), dtype=bool)
             self._buckets.append(
                 _RegionBucket(
                     np.array(cols, dtype=np.intp),

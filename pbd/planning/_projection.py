@@ -114,9 +114,16 @@ def project_newton(
             dq = g * (-float(r[0]) / (float(g @ g) + lam))
         else:
             Ja = np.where((r != 0.0)[:, None], J, 0.0)
-            A = Ja @ Ja.T
-            A[np.diag_indices_from(A)] += lam
-            dq = -Ja.T @ np.linalg.solve(A, r)
+            if Ja.shape[0] > Ja.shape[1]:
+                # Push-through identity: J^T (J J^T + lam I)^-1 = (J^T J + lam I)^-1 J^T, a
+                # dof x dof solve instead of one per residual row (hundreds with learned models).
+                A = Ja.T @ Ja
+                A[np.diag_indices_from(A)] += lam
+                dq = -np.linalg.solve(A, Ja.T @ r)
+            else:
+                A = Ja @ Ja.T
+                A[np.diag_indices_from(A)] += lam
+                dq = -Ja.T @ np.linalg.solve(A, r)
         step = float(np.abs(dq).max())
         if step > max_step:
             dq *= max_step / step

@@ -7,8 +7,10 @@ are those of :mod:`pbd.regions` (box Eq. 3.27, sphere sector Eq. 3.28–3.31, cy
 Eq. 3.36–3.39, hypercube Eq. 3.23–3.24), written with per-region parameter arrays; the tests check
 them against the region classes.
 
-Regions of other kinds (cone, convex hull, ellipsoid sequences, composites) use
-:class:`GenericGroup`, one call of the region's own methods per region.
+Convex hulls (Eq. 3.40–3.42) use :class:`HullGroup`: the facets of all full-rank 3-D hulls in
+one batched product, the exact part only for the values outside. Regions of other kinds (cone,
+ellipsoid sequences, composites) use :class:`GenericGroup`, one call of the region's own methods
+per region.
 """
 
 from __future__ import annotations
@@ -20,7 +22,7 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from pbd.regions import Box, Cylinder, Hypercube, Region, Sphere
+from pbd.regions import Box, ConvexHull, Cylinder, Hypercube, Region, Sphere
 
 TWO_PI = 2.0 * math.pi
 
@@ -234,8 +236,180 @@ class GenericGroup(RegionGroup):
 
     @property
     def projectable(self) -> NDArray[np.bool_]:
-        """Which regions offer ``project``."""
-        return np.array([hasattr(r, "project") for r in self.regions], dtype=bool)
+        """Which regions offer ``project`` (and do not disclaim it, see ConvexHull)."""
+        return np.array(
+            [hasattr(r, "project") and bool(getattr(r, "projectable", True)) for r in self.regions],
+            dtype=bool,
+        )
+
+
+#: Budget of (hull, value, facet) plane values per chunk of values in :class:`HullGroup`.
+_HULL_CHUNK = 400_000
+#: Up to this many values the fast hulls are evaluated together; for more, the rows of the exact
+#: part (values x visible facets) outgrow the hulls' own BLAS path (measured on the learned
+#: grasp model: n = 64 was 2-9x slower vectorised), so each hull is called on its own.
+_HULL_VECTOR_MAX = 8
+#: Up to this many values, the facet planes of all hulls are one batched product; above, one
+#: BLAS product per hull is faster.
+_HULL_BATCHED = 4
+
+
+class HullGroup(RegionGroup):
+    """Convex hulls dilated by a margin (Eq. 3.40–3.42): exact distance and nearest point.
+
+    The facets of all full-rank hulls in R^3 are stacked per hull (padded to the largest facet
+    count with planes that are never violated), so the facet violations ``n_i . a + b_i``
+    (Eq. 3.41) of every value against its hull, in the hull's centred principal frame
+    ``a = U^T (v - mu)``, are one batched product and their maxima one reduction. A value outside
+    its hull (largest violation > 0) takes the exact part: its nearest hull point lies on a
+    *visible* facet (violation > 0), either the projection onto that facet's plane when it falls
+    in the triangle or the nearest point of one of the facet's three edges (the offset to the
+    nearest point is a non-negative combination of the normals of the facets there, so one of
+    them is visible). Only those (value, facet) rows are formed, with explicit differences (no
+    cancellation), and reduced per value with ``np.minimum.reduceat``. With ``c`` the nearest
+    hull point and ``d = |v - c|``, the distance is ``max(0, d - margin)`` and the nearest region
+    point ``c + margin (v - c) / d`` when ``d > margin`` (else ``v``). ``contains`` needs the
+    exact part only in the margin band ``0 < max violation <= margin``, as
+    :meth:`pbd.regions.ConvexHull.contains` does.
+
+    Other hulls (degenerate, ``k != 3``) use their own methods, one call each; hulls of rank
+    ``>= 4`` have no nearest point (:attr:`projectable` is False for them).
+    """
+
+    def __init__(self, regions: Sequence[ConvexHull]):
+        self.regions = tuple(regions)
+        fast = [j for j, r in enumerate(self.regions) if r.dim == 3 and r.rank == 3]
+        self._fast = np.array(fast, dtype=np.intp)
+        self._slow = [j for j, r in enumerate(self.regions) if not (r.dim == 3 and r.rank == 3)]
+        fs = [self.regions[j]._facets for j in fast]
+        mf = len(fs)
+        self._mu = np.array([self.regions[j]._mu for j in fast]).reshape(mf, 3)
+        self._U = np.array([self.regions[j]._U for j in fast]).reshape(mf, 3, 3)
+        self._margin = np.array([self.regions[j].margin for j in fast])
+        self._count = [f.N.shape[0] for f in fs]
+        F = max(self._count, default=1)
+        self._F = F
+        self._Nt = np.zeros((mf, 3, F))  # normals as columns; padding: 0 . a - inf
+        self._b = np.full((mf, 1, F), -np.inf)
+        self._Q = np.zeros((mf, F, 3, 3))  # edge-plane normals (n x e_j), rows j
+        self._q = np.zeros((mf, F, 3))
+        self._T = np.zeros((mf, F, 3, 3))  # triangle vertices, rows j
+        for i, (f, c) in enumerate(zip(fs, self._count, strict=True)):
+            self._Nt[i, :, :c] = f.N.T
+            self._b[i, 0, :c] = f.b
+            self._Q[i, :c] = np.stack(f.Q, axis=1)
+            self._q[i, :c] = np.stack(f.q, axis=1)
+            self._T[i, :c] = f.T
+        self._E = np.roll(self._T, -1, axis=2) - self._T  # edges v_{j+1} - v_j
+        EE = np.einsum("mfji,mfji->mfj", self._E, self._E)
+        self._EE = np.where(EE > 0, EE, 1.0)
+
+    @property
+    def projectable(self) -> NDArray[np.bool_]:
+        """Which hulls offer ``project`` (affine rank <= 3)."""
+        return np.array([r.rank <= 3 for r in self.regions], dtype=bool)
+
+    # ------------------------------------------------------------------ full-rank 3-D hulls
+    def _planes(self, A: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Facet violations ``(mf, n, F)`` of principal-frame values ``A`` ``(mf, n, 3)``."""
+        if A.shape[1] <= _HULL_BATCHED:
+            return np.matmul(A, self._Nt) + self._b
+        P = np.full((A.shape[0], A.shape[1], self._F), -np.inf)
+        for j, c in enumerate(self._count):
+            P[j, :, :c] = A[j] @ self._Nt[j, :, :c] + self._b[j, :, :c]
+        return P
+
+    def _nearest(self, A: NDArray, planes: NDArray, sel: NDArray) -> tuple[NDArray, ...]:
+        """Exact part for the selected (hull, value) pairs ``sel`` ``(mf, n)``.
+
+        Returns the pairs' hull and value indices ``(p,)``, the distance to the undilated hull
+        ``(p,)`` and the offset from its nearest point ``(p, 3)`` (principal frame).
+        """
+        hj, ii, fi = np.nonzero((planes > 0) & sel[:, :, None])  # rows sorted by pair
+        new = np.ones(hj.size, dtype=bool)
+        new[1:] = (hj[1:] != hj[:-1]) | (ii[1:] != ii[:-1])
+        starts = np.flatnonzero(new)
+        grp = np.cumsum(new) - 1  # pair of each row
+        x = A[hj, ii]  # (t, 3)
+        h = planes[hj, ii, fi]
+        s = np.einsum("tji,ti->tj", self._Q[hj, fi], x) - self._q[hj, fi]
+        inside = np.all(s >= 0, axis=1) | np.all(s <= 0, axis=1)
+        XA = x[:, None, :] - self._T[hj, fi]  # (t, 3 edges, 3)
+        E = self._E[hj, fi]
+        tt = np.clip(np.einsum("tji,tji->tj", XA, E) / self._EE[hj, fi], 0.0, 1.0)
+        R = XA - tt[:, :, None] * E  # offsets from the edges' nearest points
+        cand = np.concatenate(
+            [np.where(inside, h * h, np.inf)[:, None], np.einsum("tji,tji->tj", R, R)], axis=1
+        )
+        k = np.argmin(cand, axis=1)
+        rows = np.arange(k.size)
+        d2 = cand[rows, k]
+        best = np.minimum.reduceat(d2, starts)
+        first = np.minimum.reduceat(np.where(d2 == best[grp], rows, k.size), starts)
+        kf = k[first]
+        face = h[first, None] * self._Nt[hj[first], :, fi[first]]
+        off = np.where((kf == 0)[:, None], face, R[first, np.maximum(kf - 1, 0)])
+        return hj[starts], ii[starts], np.sqrt(best), off
+
+    def _fast_eval(self, V: NDArray[np.float64], what: str) -> NDArray:
+        """``what`` in distance / contains / project for the fast hulls: ``(n, mf[, 3])``."""
+        n, mf = V.shape[0], self._fast.size
+        if what == "project":
+            out = V[:, self._fast].copy()
+        else:
+            out = np.zeros((n, mf), dtype=bool if what == "contains" else np.float64)
+        step = max(1, _HULL_CHUNK // (mf * self._F))
+        marg = self._margin[:, None]
+        for i0 in range(0, n, step):
+            Vc = V[i0 : i0 + step, self._fast]
+            A = np.einsum("nmi,mij->mnj", Vc - self._mu, self._U)  # (mf, nc, 3)
+            planes = self._planes(A)
+            worst = planes.max(axis=2)  # (mf, nc)
+            if what == "contains":
+                ok = worst <= marg
+                sel = ok & (worst > 0) & (marg > 0)
+            else:
+                sel = worst > 0
+            if sel.any():
+                jj, ii, d, off = self._nearest(A, planes, sel)
+            if what == "contains":
+                if sel.any():
+                    ok[jj, ii] = d <= self._margin[jj]
+                out[i0 : i0 + step] = ok.T
+            elif not sel.any():
+                continue
+            elif what == "distance":
+                out[i0 + ii, jj] = np.maximum(d - self._margin[jj], 0.0)
+            else:
+                mv = d > self._margin[jj]
+                jj, ii, d, off = jj[mv], ii[mv], d[mv], off[mv]
+                f = 1.0 - self._margin[jj] / d
+                D = np.einsum("pj,pij->pi", off, self._U[jj])  # back to the world frame
+                out[i0 + ii, jj] = Vc[ii, jj] - f[:, None] * D
+        return out
+
+    def _eval(self, V: NDArray[np.float64], what: str) -> NDArray:
+        V = np.asarray(V, dtype=np.float64)
+        n, m = V.shape[0], len(self.regions)
+        shape: tuple[int, ...] = (n, m, V.shape[2]) if what == "project" else (n, m)
+        out = np.empty(shape, dtype=bool if what == "contains" else np.float64)
+        slow = self._slow
+        if self._fast.size and n <= _HULL_VECTOR_MAX:
+            out[:, self._fast] = self._fast_eval(V, what)
+        else:
+            slow = range(m)
+        for j in slow:
+            out[:, j] = getattr(self.regions[j], what)(V[:, j])
+        return out
+
+    def contains(self, V: NDArray[np.float64]) -> NDArray[np.bool_]:
+        return self._eval(V, "contains")
+
+    def distance(self, V: NDArray[np.float64]) -> NDArray[np.float64]:
+        return self._eval(V, "distance")
+
+    def project(self, V: NDArray[np.float64]) -> NDArray[np.float64]:
+        return self._eval(V, "project")
 
 
 _GROUPS: dict[type[Region], type[RegionGroup]] = {
@@ -243,6 +417,7 @@ _GROUPS: dict[type[Region], type[RegionGroup]] = {
     Hypercube: HypercubeGroup,
     Sphere: SphereGroup,
     Cylinder: CylinderGroup,
+    ConvexHull: HullGroup,
 }
 
 

@@ -31,12 +31,14 @@ _RANK_RTOL = 1e-9
 _CHUNK = 4096
 
 
-def _segments_d2(X: NDArray, A: NDArray, B: NDArray, stable: bool) -> NDArray:
-    """Squared distance of each point ``X`` ``(n, r)`` to the nearest segment ``A_j B_j``.
+def _segments_closest(X: NDArray, A: NDArray, B: NDArray, stable: bool) -> tuple[NDArray, NDArray]:
+    """Squared distance ``(n,)`` of each point ``X`` ``(n, r)`` to the nearest segment
+    ``A_j B_j`` and that nearest point ``(n, r)``.
 
     ``stable=False`` expands ``|x - a - t d|^2`` into matrix products (fast, but it loses about
     sqrt(machine eps) of absolute precision at distances near zero); ``stable=True`` forms the
-    differences explicitly ``(n, segments, r)``. Callers pass chunks of points.
+    differences explicitly ``(n, segments, r)``. The nearest point ``a + t d`` of the winning
+    segment is accurate either way. Callers pass chunks of points.
     """
     D = B - A
     DD = np.einsum("ij,ij->i", D, D)
@@ -45,20 +47,29 @@ def _segments_d2(X: NDArray, A: NDArray, B: NDArray, stable: bool) -> NDArray:
         XA = X[:, None, :] - A[None, :, :]
         t = np.clip(np.einsum("nsr,sr->ns", XA, D) / DD, 0.0, 1.0)
         R = XA - t[:, :, None] * D[None, :, :]
-        return np.einsum("nsr,nsr->ns", R, R).min(axis=1)
-    XD = X @ D.T - np.einsum("ij,ij->i", A, D)
-    t = np.clip(XD / DD, 0.0, 1.0)
-    XX = np.einsum("ij,ij->i", X, X)[:, None]
-    d2 = XX - 2 * (X @ A.T) + np.einsum("ij,ij->i", A, A) - 2 * t * XD + t * t * DD
-    return np.maximum(d2.min(axis=1), 0.0)
+        d2 = np.einsum("nsr,nsr->ns", R, R)
+    else:
+        XD = X @ D.T - np.einsum("ij,ij->i", A, D)
+        t = np.clip(XD / DD, 0.0, 1.0)
+        XX = np.einsum("ij,ij->i", X, X)[:, None]
+        d2 = XX - 2 * (X @ A.T) + np.einsum("ij,ij->i", A, A) - 2 * t * XD + t * t * DD
+    rows = np.arange(X.shape[0])
+    j = np.argmin(d2, axis=1)
+    P = A[j] + t[rows, j, None] * D[j]
+    return np.maximum(d2[rows, j], 0.0), P
 
 
 class _Facets3:
-    """Triangulated boundary in R^3: exact point–surface distance (facet interiors + edges)."""
+    """Triangulated boundary in R^3: exact point–surface distance and nearest point.
+
+    The nearest surface point is the orthogonal projection onto a facet plane where it falls in
+    that facet's triangle, else the nearest point of an edge (end points included).
+    """
 
     def __init__(self, V: NDArray, simplices: NDArray, normals: NDArray, offsets: NDArray):
         self.N, self.b = normals, offsets
         A, B, C = V[simplices[:, 0]], V[simplices[:, 1]], V[simplices[:, 2]]
+        self.T = np.stack([A, B, C], axis=1)  # (F, 3, 3) triangles, rows = vertices
         # inside-triangle test of the projection: sign of (n x e_j) . (x - v_j) per edge
         self.Q = [np.cross(normals, B - A), np.cross(normals, C - B), np.cross(normals, A - C)]
         self.q = [np.einsum("ij,ij->i", Q, P) for Q, P in zip(self.Q, (A, B, C), strict=True)]
@@ -68,14 +79,22 @@ class _Facets3:
         e = np.unique(e, axis=0)
         self.EA, self.EB = V[e[:, 0]], V[e[:, 1]]
 
-    def d2(self, X: NDArray, stable: bool) -> NDArray:
+    def closest(self, X: NDArray, stable: bool) -> tuple[NDArray, NDArray]:
+        """Squared distance ``(n,)`` of points ``X`` ``(n, 3)`` to the surface and the nearest
+        surface point ``(n, 3)``."""
         plane = X @ self.N.T + self.b
         s = [X @ Q.T - q for Q, q in zip(self.Q, self.q, strict=True)]
         inside = ((s[0] >= 0) & (s[1] >= 0) & (s[2] >= 0)) | (
             (s[0] <= 0) & (s[1] <= 0) & (s[2] <= 0)
         )
-        face = np.where(inside, plane * plane, np.inf).min(axis=1)
-        return np.minimum(face, _segments_d2(X, self.EA, self.EB, stable))
+        face = np.where(inside, plane * plane, np.inf)
+        rows = np.arange(X.shape[0])
+        f = np.argmin(face, axis=1)
+        fd2, fh = face[rows, f], plane[rows, f]
+        ed2, P = _segments_closest(X, self.EA, self.EB, stable)
+        on_face = fd2 < ed2
+        P[on_face] = X[on_face] - fh[on_face, None] * self.N[f[on_face]]
+        return np.minimum(fd2, ed2), P
 
 
 def _simplices(V: NDArray) -> tuple[NDArray, NDArray]:
@@ -206,39 +225,88 @@ class ConvexHull(Region):
             out[i : i + step] = (A[i : i + step] @ N.T + b).max(axis=1)
         return out
 
-    def _core_distance(self, X: NDArray) -> NDArray:
-        """Distance to the undilated hull ``(n,)`` (exact for rank <= 3, else Eq. 3.41)."""
+    def _core(self, X: NDArray, point: bool) -> tuple[NDArray, NDArray | None]:
+        """Distance to the undilated hull ``(n,)`` (exact for rank <= 3, else Eq. 3.41) and,
+        if ``point``, the offset ``X - c`` ``(n, k)`` from the nearest hull point ``c``.
+
+        The offset is the orthogonal part (off the affine hull) plus the in-subspace offset from
+        the nearest facet triangle, edge or end point; only rank <= 3 has it.
+        """
+        r = self.rank
+        if point and r >= 4:
+            raise NotImplementedError(f"nearest point of a rank-{r} convex hull")
         Q = X - self._mu
         A = Q @ self._U
-        if self.rank < self._k:
+        n = X.shape[0]
+        if r < self._k:
             W = Q - A @ self._U.T
             w2 = np.einsum("ij,ij->i", W, W)
         else:
-            w2 = np.zeros(X.shape[0])
-        r = self.rank
+            W, w2 = None, np.zeros(n)
+        R = np.zeros((n, r)) if point else None  # in-subspace offset from the nearest point
         if r == 0:
-            return np.sqrt(w2)
-        if r == 1:
+            d = np.sqrt(w2)
+        elif r == 1:
             lo, hi = self._iv
-            d = np.maximum(lo - A[:, 0], 0.0) + np.maximum(A[:, 0] - hi, 0.0)
-            return np.sqrt(w2 + d * d)
-        worst = self._worst(A)
-        if r >= 4:
-            return np.sqrt(w2 + np.maximum(worst, 0.0) ** 2)
-        d2 = np.zeros(X.shape[0])
-        # The fast expanded formulas are accurate once the distance exceeds ``near`` (it is at
-        # least ``worst``); points closer to the surface take the stable path.
-        near = 1e-6 * self._scale
-        for stable, sel in ((True, (worst > 0) & (worst <= near)), (False, worst > near)):
-            out = np.flatnonzero(sel)
-            step = 256 if stable else _CHUNK
-            for i in range(0, out.size, step):  # chunks of outside points bound the memory
-                idx = out[i : i + step]
-                if r == 2:
-                    d2[idx] = _segments_d2(A[idx], self._segA, self._segB, stable)
-                else:
-                    d2[idx] = self._facets.d2(A[idx], stable)
-        return np.sqrt(w2 + d2)
+            below, above = np.maximum(lo - A[:, 0], 0.0), np.maximum(A[:, 0] - hi, 0.0)
+            if R is not None:
+                R[:, 0] = above - below
+            d = np.sqrt(w2 + (below + above) ** 2)
+        else:
+            worst = self._worst(A)
+            if r >= 4:
+                return np.sqrt(w2 + np.maximum(worst, 0.0) ** 2), None
+            d2 = np.zeros(n)
+            # The fast expanded formulas are accurate once the distance exceeds ``near`` (it is
+            # at least ``worst``); points closer to the surface take the stable path.
+            near = 1e-6 * self._scale
+            for stable, sel in ((True, (worst > 0) & (worst <= near)), (False, worst > near)):
+                out = np.flatnonzero(sel)
+                step = 256 if stable else _CHUNK
+                for i in range(0, out.size, step):  # chunks of outside points bound the memory
+                    idx = out[i : i + step]
+                    if r == 2:
+                        d2[idx], P = _segments_closest(A[idx], self._segA, self._segB, stable)
+                    else:
+                        d2[idx], P = self._facets.closest(A[idx], stable)
+                    if R is not None:
+                        R[idx] = A[idx] - P
+            d = np.sqrt(w2 + d2)
+        if R is None:
+            return d, None
+        D = R @ self._U.T
+        return d, D if W is None else D + W
+
+    def _core_distance(self, X: NDArray) -> NDArray:
+        """Distance to the undilated hull ``(n,)`` (exact for rank <= 3, else Eq. 3.41)."""
+        return self._core(X, False)[0]
+
+    def project(self, X: ArrayLike) -> NDArray[np.float64]:
+        """Nearest point of the dilated hull ``(n, k)`` for points ``X`` ``(n, k)`` (§3.4.1).
+
+        Exact for affine rank ``<= 3``: with ``c`` the nearest point of the undilated hull and
+        ``d = |x - c|``, the nearest point of the dilation is ``x`` if ``d <= margin``, else
+        ``c + margin (x - c) / d``. Points inside are returned unchanged.
+
+        Raises
+        ------
+        NotImplementedError
+            For hulls of affine rank ``>= 4`` (no exact nearest point here).
+        """
+        X = check_points(X, self._k)
+        d, D = self._core(X, True)
+        assert D is not None
+        move = d > self.margin
+        out = X.copy()
+        if np.any(move):
+            f = 1.0 - self.margin / d[move]
+            out[move] = X[move] - f[:, None] * D[move]
+        return out
+
+    @property
+    def projectable(self) -> bool:
+        """Whether :meth:`project` is available (affine rank ``<= 3``)."""
+        return self.rank <= 3
 
     def contains(self, X: ArrayLike, **kw: Any) -> NDArray[np.bool_]:
         X = check_points(X, self._k)

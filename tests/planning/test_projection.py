@@ -71,15 +71,16 @@ def test_newton_on_plain_residual_and_limits():
 
 def test_projector_uses_rgd_for_gradient_free_constraints(albert, scene_resolver):
     from pbd.constraints import ConstraintSet, OrientationConstraint
-    from pbd.regions import ConvexHull
+    from pbd.regions import Box, ConvexHull, Intersection
 
     robot, _ = albert
     pts = np.random.default_rng(2).normal(size=(20, 3)) * 0.3 + [0.0, 1.5, 0.0]
-    hull = ConvexHull.fit(pts)
-    c = OrientationConstraint(id="o", frames=("right/tcp", "world", "world"), region=hull)
+    big = Box(np.zeros(3), np.zeros(3), [-9.0] * 3, [9.0] * 3)
+    region = Intersection([ConvexHull.fit(pts), big])
+    c = OrientationConstraint(id="o", frames=("right/tcp", "world", "world"), region=region)
     cc = CompiledConstraints(ConstraintSet((c,)), scene_resolver, robot.joint_names)
     proj = ConstraintProjector(cc, robot.lower, robot.upper, tol=1e-3, rgd_iter=400, rng=3)
-    # A convex hull has no nearest-point map: the constraint has no residual Jacobian.
+    # An intersection has no nearest-point map: the constraint has no residual Jacobian.
     assert cc.gradient_columns.size == 0
     res = proj(robot.home.copy())
     assert res.success, res

@@ -1,0 +1,137 @@
+"""HullGroup (vectorised convex hulls, Eq. 3.40–3.42) against the ConvexHull region class."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.optimize import minimize
+
+from pbd.constraints import ConstraintSet, PositionConstraint
+from pbd.planning import CompiledConstraints, _regions
+from pbd.planning._regions import GenericGroup, HullGroup, region_group
+from pbd.regions import ConvexHull
+
+
+def _hulls(rng: np.random.Generator) -> list[ConvexHull]:
+    """Full-rank hulls (margin 0 and > 0, 4 to 170 vertices) and flat ones (rank 2, margin)."""
+    out = []
+    for j in range(14):
+        nv = (4, 8, 30, 170)[j % 4]
+        P = rng.normal(size=(nv, 3)) * rng.uniform(0.03, 0.2, 3) + rng.normal(size=3) * 0.2
+        margin = (0.0, 0.001, 0.02)[j % 3]
+        if j % 5 == 4:  # a plane through the points: rank 2, needs a margin
+            P[:, 2] = 0.05
+            margin = 0.01
+        out.append(ConvexHull(P, margin))
+    return out
+
+
+def _values(rng: np.random.Generator, hulls: list[ConvexHull], n: int) -> np.ndarray:
+    """Values ``(n, m, 3)``: far, near the surface (1 cm and 0.1 mm noise) and inside."""
+    S = np.stack([h.sample(n, rng) for h in hulls], axis=1)
+    far = rng.normal(size=S.shape) * 0.3
+    near = S + rng.normal(size=S.shape) * 0.01
+    tight = S + rng.normal(size=S.shape) * 1e-4
+    return np.concatenate([far, near, tight, S])
+
+
+@pytest.fixture(scope="module")
+def setup():
+    rng = np.random.default_rng(11)
+    hulls = _hulls(rng)
+    assert {h.rank for h in hulls} == {2, 3}
+    return hulls, _values(rng, hulls, 60)
+
+
+@pytest.fixture
+def vectorised(monkeypatch):
+    """Exercise the vectorised path for every n (it is used for n <= 8 by default)."""
+    monkeypatch.setattr(_regions, "_HULL_VECTOR_MAX", 10**9)
+
+
+def test_group_matches_region_class(setup, vectorised):
+    hulls, V = setup
+    g = region_group(hulls)
+    assert isinstance(g, HullGroup)
+    D, C, P = g.distance(V), g.contains(V), g.project(V)
+    assert D.shape == C.shape == V.shape[:2] and P.shape == V.shape
+    for j, h in enumerate(hulls):
+        np.testing.assert_allclose(D[:, j], h.distance(V[:, j]), rtol=0, atol=1e-9)
+        np.testing.assert_array_equal(C[:, j], h.contains(V[:, j]))
+        np.testing.assert_allclose(P[:, j], h.project(V[:, j]), rtol=0, atol=1e-9)
+    assert g.projectable.all()
+    # chunks, the batched (n <= 4) and per-hull plane paths agree
+    for n in (1, 3, 7):
+        np.testing.assert_allclose(g.distance(V[:n]), D[:n], rtol=0, atol=1e-12)
+        np.testing.assert_allclose(g.project(V[:n]), P[:n], rtol=0, atol=1e-12)
+
+
+def test_projection_is_inside_and_nearest(setup, vectorised):
+    hulls, V = setup
+    g = HullGroup(hulls)
+    P = g.project(V)
+    D = g.distance(V)
+    for j, h in enumerate(hulls):
+        assert np.all(h.distance(P[:, j]) <= 1e-9)
+        np.testing.assert_allclose(np.linalg.norm(P[:, j] - V[:, j], axis=1), D[:, j], atol=1e-9)
+    inside = D == 0
+    np.testing.assert_array_equal(P[inside], V[inside])
+    # nearest: no region point is closer (scipy on the dilation, a few far values)
+    rng = np.random.default_rng(3)
+    for j in rng.choice(len(hulls), 4, replace=False):
+        h = hulls[j]
+        for x in V[:3, j]:
+            best = np.inf
+            for x0 in (h.points.mean(0), *h.points[:3]):
+                res = minimize(
+                    lambda y, x=x: np.sum((y - x) ** 2),
+                    x0,
+                    constraints=[
+                        {"type": "ineq", "fun": lambda y, h=h: 1e-12 - h.distance(y[None])[0]}
+                    ],
+                    method="SLSQP",
+                    options={"ftol": 1e-14, "maxiter": 300},
+                )
+                best = min(best, float(np.sqrt(res.fun)))
+            assert (
+                np.linalg.norm(g.project(np.tile(x, (1, len(hulls), 1)))[0, j] - x) <= best + 1e-6
+            )
+
+
+def test_group_and_generic_agree_on_dense_points(vectorised):
+    rng = np.random.default_rng(5)
+    P = rng.normal(size=(60, 3))
+    P /= np.linalg.norm(P, axis=1, keepdims=True)
+    hulls = [ConvexHull(P * 0.05, 0.001), ConvexHull(P[:20] * 0.1 + 0.3, 0.0)]
+    V = rng.normal(size=(500, 2, 3)) * 0.15
+    a, b = HullGroup(hulls), GenericGroup(hulls)
+    np.testing.assert_allclose(a.distance(V), b.distance(V), rtol=0, atol=1e-9)
+    np.testing.assert_array_equal(a.contains(V), b.contains(V))
+    np.testing.assert_allclose(a.project(V), b.project(V), rtol=0, atol=1e-9)
+
+
+def test_rank4_hull_is_not_projectable():
+    rng = np.random.default_rng(6)
+    h4 = ConvexHull(rng.normal(size=(30, 4)), 0.01)
+    g = region_group([h4, h4])
+    assert isinstance(g, HullGroup)
+    assert not g.projectable.any()
+    V = rng.normal(size=(5, 2, 4))
+    np.testing.assert_allclose(g.distance(V)[:, 0], h4.distance(V[:, 0]), atol=0)
+    with pytest.raises(NotImplementedError):
+        g.project(V)
+    assert not GenericGroup([h4]).projectable.any()
+
+
+def test_compiled_position_constraint_with_hull_has_gradient(albert, scene_resolver):
+    robot, _ = albert
+    rng = np.random.default_rng(7)
+    hull = ConvexHull(rng.normal(size=(40, 3)) * 0.1 + [0.5, 0.0, 0.8], 0.002)
+    c = PositionConstraint(id="p", frames=("right/tcp", "world", "world"), region=hull)
+    cc = CompiledConstraints(ConstraintSet((c,)), scene_resolver, robot.joint_names)
+    np.testing.assert_array_equal(cc.gradient_columns, [0])
+    assert not cc.has_gradient_free
+    q = robot.home.copy()
+    r, J = cc.residual(q)
+    assert r.shape == (3,) and J.shape == (3, robot.dof)
+    np.testing.assert_allclose(np.linalg.norm(r), cc.distances(q[None])[0, 0], atol=1e-10)
