@@ -14,7 +14,9 @@ densification to the problem's resolution; ``failures`` counts the failed runs b
 ``timeout=2;empty_goal_set=1``: a planner failure, or an exception ``error:<Type>``, is a result
 of its run, never an abort of the benchmark), and rows ``check_170, compiled_us, ...`` with the
 microseconds of checking one configuration against a 170-constraint set (FK included) in the
-time columns (the reference per-constraint evaluation is ``reference_us``). ``--runs-out`` gets
+time columns (the reference per-constraint evaluation is ``reference_us``), and rows
+``check_pour_in_<arc>_<m>`` with the same for the largest arc set of the learned pour-in model
+(:func:`bench_model_check`). ``--runs-out`` gets
 one row per run: ``problem, backend, seed, success, reason, planning_time_s``.
 
 Strategy-graph rows (DESIGN §6, thesis §5.2): ``grasp_fixture`` (the hand-written robot grasp
@@ -60,7 +62,7 @@ from pbd.planning import (
     sphere_problem,
     torus_problem,
 )
-from pbd.world import load_robot
+from pbd.world import load_robot, load_scene, scene_path
 
 FIELDS = (
     "problem",
@@ -138,7 +140,6 @@ def _graph_case(name: str):
     from pbd.graph import load_graph
     from pbd.planning import pringles_grasp_graph
     from pbd.tasks import load_task
-    from pbd.world import load_scene, scene_path
 
     if name == "grasp_fixture":
         return pringles_grasp_graph(), load_scene(scene_path("grasp_pringles")), "adero"
@@ -248,6 +249,85 @@ def bench_check(m: int = 170, reps: int = 500, seed: int = 0) -> list[dict]:
     return out
 
 
+def bench_model_check(task: str = "pour_in", reps: int = 500, seed: int = 0) -> list[dict]:
+    """Median µs to check one configuration against the largest arc set of a learned model.
+
+    The model ``models/<task>/preliminary.yaml`` is mapped to the task's robot
+    (:func:`pbd.planning.map_to_robot`) and its largest arc's active geometric constraints
+    (position, orientation, direction, configuration; constraints on start frames, which exist
+    only once their node is reached, and force/contact/grasp-quality constraints, which need a
+    simulator state, are left out) are compiled against the task scene's frames with the objects
+    at rest; FK of the robot frames is included. Returns no rows when the model is missing.
+    """
+    from pbd.constraints import (
+        ConfigurationConstraint,
+        DirectionConstraint,
+        OrientationConstraint,
+        PositionConstraint,
+    )
+    from pbd.graph import load_graph
+    from pbd.planning import FrameResolver, map_to_robot
+    from pbd.tasks import load_task
+
+    model = Path("models") / task / "preliminary.yaml"
+    if not model.exists():
+        print(f"check_{task}: no {model}, skipped", file=sys.stderr)
+        return []
+    spec = load_task(Path("workflows/tasks") / f"{task}.yaml")
+    robot = load_robot(spec.robot)
+    mapping = map_to_robot(load_graph(model), robot)
+    scene = load_scene(scene_path(spec.scene_of("initial")))
+    resolver = FrameResolver(
+        robot.kinematics(), scene.frame_tree(), T_w_root=scene.robot.T_world_base
+    )
+    kinds = (
+        PositionConstraint,
+        OrientationConstraint,
+        DirectionConstraint,
+        ConfigurationConstraint,
+    )
+
+    def usable(c) -> bool:  # noqa: ANN001
+        return (
+            c.active
+            and isinstance(c, kinds)
+            and not any(f.startswith("start@") for f in getattr(c, "frames", ()))
+        )
+
+    arcs = [(a.id, [c for c in a.constraints if usable(c)]) for a in mapping.graph.arcs]
+    arc_id, cs = max(arcs, key=lambda x: len(x[1]))
+    cc = CompiledConstraints(ConstraintSet(tuple(cs)), resolver, robot.joint_names)
+    rng = np.random.default_rng(seed)
+    Q = rng.uniform(robot.lower, robot.upper, size=(reps, robot.dof))
+    out = []
+    for backend, fn in (
+        ("compiled_us", lambda q: cc.satisfied(q[None])),
+        ("compiled_distances_us", lambda q: cc.distances(q[None])),
+    ):
+        fn(Q[0])
+        t = np.empty(reps)
+        for i in range(reps):
+            t0 = time.perf_counter()
+            fn(Q[i])
+            t[i] = (time.perf_counter() - t0) * 1e6
+        out.append(
+            {
+                "problem": f"check_{task}_{arc_id}_{len(cs)}",
+                "backend": backend,
+                "seeds": str(seed),
+                "time_limit_s": "",
+                "runs": reps,
+                "successes": reps,
+                "success_rate": 1.0,
+                "median_s": float(np.median(t)),
+                "mean_s": float(np.mean(t)),
+                "std_s": float(np.std(t)),
+                "failures": "",
+            }
+        )
+    return out
+
+
 def _write_csv(path: Path, rows: list[dict], fields: tuple[str, ...] = FIELDS) -> None:
     write_csv(path, rows, fields)
 
@@ -271,7 +351,7 @@ def main(argv: list[str] | None = None) -> int:
             known = ", ".join([*SETTINGS, *GRAPHS])
             print(f"unknown problem {name!r}; choose from {known}", file=sys.stderr)
             return 2
-    rows = [] if args.no_check else bench_check()
+    rows = [] if args.no_check else bench_check() + bench_model_check("pour_in")
     all_runs: list[Run] = []
     for name in args.problems:
         if name in SETTINGS:

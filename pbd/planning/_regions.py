@@ -249,9 +249,6 @@ _HULL_CHUNK = 400_000
 #: part (values x visible facets) outgrow the hulls' own BLAS path (measured on the learned
 #: grasp model: n = 64 was 2-9x slower vectorised), so each hull is called on its own.
 _HULL_VECTOR_MAX = 8
-#: Up to this many values, the facet planes of all hulls are one batched product; above, one
-#: BLAS product per hull is faster.
-_HULL_BATCHED = 4
 
 
 class HullGroup(RegionGroup):
@@ -287,21 +284,24 @@ class HullGroup(RegionGroup):
         self._U = np.array([self.regions[j]._U for j in fast]).reshape(mf, 3, 3)
         self._margin = np.array([self.regions[j].margin for j in fast])
         self._count = [f.N.shape[0] for f in fs]
-        F = max(self._count, default=1)
-        self._F = F
-        self._Nt = np.zeros((mf, 3, F))  # normals as columns; padding: 0 . a - inf
-        self._b = np.full((mf, 1, F), -np.inf)
-        self._Q = np.zeros((mf, F, 3, 3))  # edge-plane normals (n x e_j), rows j
-        self._q = np.zeros((mf, F, 3))
-        self._T = np.zeros((mf, F, 3, 3))  # triangle vertices, rows j
-        for i, (f, c) in enumerate(zip(fs, self._count, strict=True)):
-            self._Nt[i, :, :c] = f.N.T
-            self._b[i, 0, :c] = f.b
-            self._Q[i, :c] = np.stack(f.Q, axis=1)
-            self._q[i, :c] = np.stack(f.q, axis=1)
-            self._T[i, :c] = f.T
-        self._E = np.roll(self._T, -1, axis=2) - self._T  # edges v_{j+1} - v_j
-        EE = np.einsum("mfji,mfji->mfj", self._E, self._E)
+
+        # All hulls' facets in one unpadded stack (row s belongs to hull _hull_of[s]): facet
+        # counts differ by 10x and more (long arcs give hulls of
+        # thousands of facets), so padding to the largest would multiply the work.
+        def cat(parts: list[NDArray], shape: tuple[int, ...]) -> NDArray[np.float64]:
+            return np.concatenate(parts) if parts else np.zeros((0, *shape))
+
+        self._N = cat([f.N for f in fs], (3,))
+        self._Nc = np.ascontiguousarray(self._N.T)  # (3, S): columns for _planes
+        self._cnt = np.array(self._count, dtype=np.intp)
+        self._bf = cat([f.b for f in fs], ())
+        self._Q = cat([np.stack(f.Q, axis=1) for f in fs], (3, 3))  # edge-plane normals, rows j
+        self._q = cat([np.stack(f.q, axis=1) for f in fs], (3,))
+        self._T = cat([f.T for f in fs], (3, 3))  # triangle vertices, rows j
+        self._hull_of = np.repeat(np.arange(mf), self._count).astype(np.intp)
+        self._offsets = np.concatenate([[0], np.cumsum(self._count)[:-1]]).astype(np.intp)
+        self._E = np.roll(self._T, -1, axis=1) - self._T  # edges v_{j+1} - v_j
+        EE = np.einsum("sji,sji->sj", self._E, self._E)
         self._EE = np.where(EE > 0, EE, 1.0)
 
     @property
@@ -311,12 +311,13 @@ class HullGroup(RegionGroup):
 
     # ------------------------------------------------------------------ full-rank 3-D hulls
     def _planes(self, A: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Facet violations ``(mf, n, F)`` of principal-frame values ``A`` ``(mf, n, 3)``."""
-        if A.shape[1] <= _HULL_BATCHED:
-            return np.matmul(A, self._Nt) + self._b
-        P = np.full((A.shape[0], A.shape[1], self._F), -np.inf)
-        for j, c in enumerate(self._count):
-            P[j, :, :c] = A[j] @ self._Nt[j, :, :c] + self._b[j, :, :c]
+        """Facet violations ``(S, n)`` of principal-frame values ``A`` ``(mf, n, 3)``: row ``s``
+        is a facet of hull ``_hull_of[s]`` (all hulls' facets, unpadded)."""
+        # Column by column: a (S, 3) row-wise einsum is several times slower than three
+        # repeats and multiply-adds of (S, n) arrays.
+        P = self._bf[:, None] + self._Nc[0][:, None] * np.repeat(A[:, :, 0], self._cnt, axis=0)
+        P += self._Nc[1][:, None] * np.repeat(A[:, :, 1], self._cnt, axis=0)
+        P += self._Nc[2][:, None] * np.repeat(A[:, :, 2], self._cnt, axis=0)
         return P
 
     def _nearest(self, A: NDArray, planes: NDArray, sel: NDArray) -> tuple[NDArray, ...]:
@@ -325,18 +326,21 @@ class HullGroup(RegionGroup):
         Returns the pairs' hull and value indices ``(p,)``, the distance to the undilated hull
         ``(p,)`` and the offset from its nearest point ``(p, 3)`` (principal frame).
         """
-        hj, ii, fi = np.nonzero((planes > 0) & sel[:, :, None])  # rows sorted by pair
+        # Rows (value, facet) of visible facets of selected pairs; nonzero on the (n, S) view
+        # sorts them by value, then by facet, i.e. grouped by (value, hull) pair.
+        ii, sf = np.nonzero(((planes > 0) & sel[self._hull_of]).T)
+        hj = self._hull_of[sf]
         new = np.ones(hj.size, dtype=bool)
         new[1:] = (hj[1:] != hj[:-1]) | (ii[1:] != ii[:-1])
         starts = np.flatnonzero(new)
         grp = np.cumsum(new) - 1  # pair of each row
+        h = planes[sf, ii]
         x = A[hj, ii]  # (t, 3)
-        h = planes[hj, ii, fi]
-        s = np.einsum("tji,ti->tj", self._Q[hj, fi], x) - self._q[hj, fi]
+        s = np.einsum("tji,ti->tj", self._Q[sf], x) - self._q[sf]
         inside = np.all(s >= 0, axis=1) | np.all(s <= 0, axis=1)
-        XA = x[:, None, :] - self._T[hj, fi]  # (t, 3 edges, 3)
-        E = self._E[hj, fi]
-        tt = np.clip(np.einsum("tji,tji->tj", XA, E) / self._EE[hj, fi], 0.0, 1.0)
+        XA = x[:, None, :] - self._T[sf]  # (t, 3 edges, 3)
+        E = self._E[sf]
+        tt = np.clip(np.einsum("tji,tji->tj", XA, E) / self._EE[sf], 0.0, 1.0)
         R = XA - tt[:, :, None] * E  # offsets from the edges' nearest points
         cand = np.concatenate(
             [np.where(inside, h * h, np.inf)[:, None], np.einsum("tji,tji->tj", R, R)], axis=1
@@ -347,7 +351,7 @@ class HullGroup(RegionGroup):
         best = np.minimum.reduceat(d2, starts)
         first = np.minimum.reduceat(np.where(d2 == best[grp], rows, k.size), starts)
         kf = k[first]
-        face = h[first, None] * self._Nt[hj[first], :, fi[first]]
+        face = h[first, None] * self._N[sf[first]]
         off = np.where((kf == 0)[:, None], face, R[first, np.maximum(kf - 1, 0)])
         return hj[starts], ii[starts], np.sqrt(best), off
 
@@ -358,13 +362,13 @@ class HullGroup(RegionGroup):
             out = V[:, self._fast].copy()
         else:
             out = np.zeros((n, mf), dtype=bool if what == "contains" else np.float64)
-        step = max(1, _HULL_CHUNK // (mf * self._F))
+        step = max(1, _HULL_CHUNK // max(1, self._N.shape[0]))
         marg = self._margin[:, None]
         for i0 in range(0, n, step):
             Vc = V[i0 : i0 + step, self._fast]
             A = np.einsum("nmi,mij->mnj", Vc - self._mu, self._U)  # (mf, nc, 3)
-            planes = self._planes(A)
-            worst = planes.max(axis=2)  # (mf, nc)
+            planes = self._planes(A)  # (S, nc)
+            worst = np.maximum.reduceat(planes, self._offsets, axis=0)  # (mf, nc)
             if what == "contains":
                 ok = worst <= marg
                 sel = ok & (worst > 0) & (marg > 0)
