@@ -4,6 +4,7 @@ Usage::
 
     python benchmarks/planning_learned.py [--tasks pour_in bottle_in_crate grasp_pringles]
         [--seeds 100] [--seed-start 0] [--time-limit 30] [--backend cbirrt] [--no-path-check]
+        [--scenes sampled|demonstrated] [--replay]
         [--out benchmarks/out/planning_learned.csv]
         [--runs-out benchmarks/out/planning_learned_runs.csv]
         [--stats-out benchmarks/out/planning_learned_constraints.csv]
@@ -21,7 +22,9 @@ otherwise) in
  A run is ``planned`` when every node is reached and ``success`` when
 the path check of the plan stage also holds (planned constraints on the densified plan, no
 unexpected collisions; :func:`pbd.planning.path_check`; ``--no-path-check``: success = planned).
-Physics replay is not run (see ``stages/plan.py``).
+With ``--replay`` a checked plan is also executed with physics
+(:func:`pbd.planning.replay_check`, as the plan stage does) and succeeds only when the replay
+succeeds and re-checks every planned constraint (``reason`` ``replay`` otherwise).
 
 Outputs:
 
@@ -80,6 +83,8 @@ RUN_FIELDS = (
     "planning_time_s",
     "collisions",
     "violated",
+    "replay",
+    "replay_violated",
 )
 STAT_FIELDS = ("task", "constraint", "success", "failure", "failure_rate")
 
@@ -124,13 +129,14 @@ def run_task(
     scenes: str = "sampled",
     tasks_dir: Path = Path("workflows/tasks"),
     tol: float | None = None,
+    do_replay: bool = False,
 ) -> tuple[list[dict], dict[str, list[int]]] | None:
     """Runs of one task's model over ``seeds``; None when the model or task file is missing.
 
     Returns ``(run rows, {constraint id: [success, failure]})``.
     """
     from pbd.graph import load_graph
-    from pbd.planning import path_check, plan_in_scene
+    from pbd.planning import path_check, plan_in_scene, replay_check
     from pbd.tasks import load_task
     from pbd.world import load_robot, load_scene, scene_path
 
@@ -152,7 +158,15 @@ def run_task(
     stats: dict[str, list[int]] = {}
     for seed in seeds:
         t0 = time.perf_counter()
-        row = {"task": task, "scenes": scenes, "seed": seed, "collisions": "", "violated": ""}
+        row = {
+            "task": task,
+            "scenes": scenes,
+            "seed": seed,
+            "collisions": "",
+            "violated": "",
+            "replay": "",
+            "replay_violated": "",
+        }
         try:
             if demos:
                 sc = demos[seed % len(demos)]
@@ -169,11 +183,18 @@ def run_task(
                 s[1] += st.failure
             ok, reason = res.success, res.reason
             if res.success and check:
-                _, _, doc = path_check(sp, robot, sc)
+                windows, builder, doc = path_check(sp, robot, sc)
                 row["collisions"] = doc["collisions"]
                 row["violated"] = " ".join(doc["violated"])
                 if not (doc["ok"] and not doc["collisions"]):
                     ok, reason = False, "path_check"
+                elif do_replay:
+                    rp = replay_check(sp, robot, sc, windows, builder)
+                    viol = rp.get("constraints", {}).get("violated", [])
+                    row["replay"] = rp["reason"] if not rp["success"] else "ok"
+                    row["replay_violated"] = " ".join(viol)
+                    if not rp["success"] or viol:
+                        ok, reason = False, "replay"
             failed = (
                 res.order[res.progress + 1]
                 if not res.success and res.progress + 1 < len(res.order)
@@ -245,6 +266,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--backend", choices=("cbirrt", "ompl"), default="cbirrt")
     ap.add_argument("--scenes", choices=("sampled", "demonstrated"), default="sampled")
     ap.add_argument("--no-path-check", action="store_true")
+    ap.add_argument(
+        "--replay",
+        action="store_true",
+        help="also execute every checked plan with physics and re-check it (success needs both)",
+    )
     ap.add_argument("--tol", type=float, help="planner tolerance (default: the plan stage's)")
     ap.add_argument("--models", type=Path, default=Path("models"))
     ap.add_argument("--out", type=Path, default=Path("benchmarks/out/planning_learned.csv"))
@@ -267,6 +293,7 @@ def main(argv: list[str] | None = None) -> int:
             args.models,
             args.scenes,
             tol=args.tol,
+            do_replay=args.replay,
         )
         if out is None:
             continue

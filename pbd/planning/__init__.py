@@ -57,6 +57,7 @@ from pbd.planning._plan_file import (
     one_line,
     path_check,
     plan_to_file,
+    replay_check,
     run_plan_args,
 )
 from pbd.planning._problem import ConstrainedProblem, task_space_resolution
@@ -94,6 +95,7 @@ __all__ = [
     "add_plan_arguments",
     "one_line",
     "path_check",
+    "replay_check",
     "plan_to_file",
     "run_plan_args",
     "ScenePlan",

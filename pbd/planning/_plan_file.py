@@ -145,6 +145,46 @@ def path_check(
     return windows, builder, doc
 
 
+def replay_check(
+    sp: Any,
+    robot: Robot,
+    scene: Scene,
+    windows: list | None = None,
+    builder: ReplayStateBuilder | None = None,
+    plan: Any = None,
+) -> dict[str, Any]:
+    """Execute ``sp``'s plan with physics (pybullet) and re-check its constraints on the replay.
+
+    Grasped objects may touch anything; other contacts fail the replay. ``windows`` and
+    ``builder`` default to those of :func:`path_check`. Returns the ``replay`` dict of the plan
+    summary: ``success`` (the replay's own verdict: tracking and contacts), ``reason``, tracking
+    errors, contacts and ``constraints`` (violations at :data:`REPLAY_TOL`); a replay that
+    cannot run is ``success: false`` with the reason, never an exception.
+    """
+    plan = sp.plan if plan is None else plan
+    if windows is None or builder is None:
+        windows = _windows(sp.mapping.graph, sp)
+        builder = ReplayStateBuilder(robot, scene, extra_poses=sp.start_poses)
+    grasped = {g.object for g in sp.mapping.grasps}
+    allowed = [(o, b) for o in grasped for b in scene.names if b != o] + [
+        (o, "floor") for o in grasped
+    ]
+    try:
+        with PhysicsWorld(scene, robot) as world:
+            rr = replay(world, plan, allowed_contacts=allowed)
+        rchk = check_constraints(rr, windows, builder, tol=REPLAY_TOL)
+    except PbdError as exc:
+        return {"success": False, "reason": f"replay failed: {exc}"}
+    return {
+        "success": bool(rr.success),
+        "reason": rr.reason,
+        "max_tcp_error": round(float(rr.tcp_error.max()), 6),
+        "max_joint_error": round(float(rr.joint_error.max()), 6),
+        "contacts": len(rr.contacts),
+        "constraints": {**_check_dict(rchk), "tolerance": REPLAY_TOL},
+    }
+
+
 def plan_to_file(
     model_yaml: str | os.PathLike[str],
     scene: str | os.PathLike[str],
@@ -273,24 +313,7 @@ def plan_to_file(
         "deferred": sp.mapping.deferred_summary(),
     }
     if do_replay:
-        grasped = {g.object for g in sp.mapping.grasps}
-        allowed = [(o, b) for o in grasped for b in sc.names if b != o] + [
-            (o, "floor") for o in grasped
-        ]
-        try:
-            with PhysicsWorld(sc, rob) as world:
-                rr = replay(world, plan, allowed_contacts=allowed)
-            rchk = check_constraints(rr, windows, builder, tol=REPLAY_TOL)
-            summary_doc["replay"] = {
-                "success": bool(rr.success),
-                "reason": rr.reason,
-                "max_tcp_error": round(float(rr.tcp_error.max()), 6),
-                "max_joint_error": round(float(rr.joint_error.max()), 6),
-                "contacts": len(rr.contacts),
-                "constraints": {**_check_dict(rchk), "tolerance": REPLAY_TOL},
-            }
-        except PbdError as exc:
-            summary_doc["replay"] = {"success": False, "reason": f"replay failed: {exc}"}
+        summary_doc["replay"] = replay_check(sp, rob, sc, windows, builder, plan)
     summary_doc["seconds"] = round(time.perf_counter() - t0, 3)
     summary_doc["out"] = str(out_mcap)
     _write_text(summary_path, yaml.safe_dump(summary_doc, sort_keys=False))

@@ -36,7 +36,7 @@ from pbd.planning._graph import GraphPlanner, PlanContext, PlanResult
 from pbd.planning._mapping import GraspEvent, RobotMapping, map_to_robot
 from pbd.planning._state import FrameResolver
 from pbd.spatial import invert_transform
-from pbd.world import CollisionWorld, Robot, Scene, close_hand, grasp_quality
+from pbd.world import CollisionWorld, Robot, Scene, Shape, close_hand, grasp_quality
 
 __all__ = [
     "SceneCollision",
@@ -64,6 +64,20 @@ def _hand_links(robot: Robot, side: str) -> list[str]:
         for ln in robot.link_names
         if ln.startswith(f"{side}_") and robot.link_shapes.get(ln) and any(k in ln for k in keys)
     ]
+
+
+#: Name, extent and thickness (m) of the floor body of :class:`SceneCollision`.
+FLOOR = "floor"
+FLOOR_SIZE = 20.0
+FLOOR_THICKNESS = 0.1
+
+
+def _fixed_links(robot: Robot, resolver: FrameResolver, links: Sequence[str]) -> list[str]:
+    """The links among ``links`` whose pose no joint changes (same at two configurations)."""
+    rng = np.random.default_rng(0)
+    Q = rng.uniform(robot.lower, robot.upper, size=(2, robot.dof))
+    P = resolver.poses(list(links), Q)
+    return [n for k, n in enumerate(links) if np.allclose(P[0, k], P[1, k], atol=1e-9)]
 
 
 class SceneCollision:
@@ -103,6 +117,16 @@ class SceneCollision:
         self.world.allow(
             [(a, b) for k, a in enumerate(self.instances) for b in self.instances[k + 1 :]]
         )
+        # The floor (z <= 0, as the physics replay's plane): without it a planned arm may swing
+        # below the table through the floor. Robot links that no joint moves (base, torso) and
+        # the scene's instances stand on it.
+        T_floor = np.eye(4)
+        T_floor[2, 3] = -FLOOR_THICKNESS / 2
+        self.world.add_body(
+            FLOOR, [Shape("box", (FLOOR_SIZE, FLOOR_SIZE, FLOOR_THICKNESS))], T_floor, group="scene"
+        )
+        fixed = _fixed_links(robot, resolver, self.links)
+        self.world.allow([(FLOOR, b) for b in [*self.instances, *fixed]])
         allowed = []
         self.hand_pairs: dict[str, list[tuple[str, str]]] = {}
         for g in grasps:
@@ -195,24 +219,39 @@ def free_start(
     seed: int = 0,
     samples: int = 100,
     scales: Sequence[float] = (0.3, 0.6, 1.0),
+    drop: float = 0.05,
 ) -> NDArray[np.float64]:
     """``q_home`` if collision-free, else the closest collision-free random perturbation of the
     arm joints (Gaussian, growing ``scales`` rad; ``samples`` per scale). The adero home pose
-    reaches into the table of the tabletop scenes. Returns ``q_home`` when nothing is free
-    (the planner then reports ``invalid_start``)."""
+    reaches into the table of the tabletop scenes. Perturbations that lower an arm tip by more
+    than ``drop`` m below its home height are taken only when no other is free: a start with
+    the hand under the table makes every reach a long detour around the table edge. Returns
+    ``q_home`` when nothing is free (the planner then reports ``invalid_start``)."""
     if free(q_home):
         return q_home
     rng = np.random.default_rng(seed)
+    kin = robot.kinematics()
+    tips = list(robot.arm_tips.values())
+
+    def heights(q: NDArray[np.float64]) -> NDArray[np.float64]:
+        return np.array([kin.frame_pose(q, t)[2, 3] for t in tips])
+
+    z_home = heights(q_home)
     arms = np.unique(np.concatenate([np.asarray(v, dtype=np.intp) for v in robot.arms.values()]))
+    low: NDArray[np.float64] | None = None
     for sc in scales:
         Q = np.repeat(q_home[None], samples, axis=0)
         Q[:, arms] += rng.normal(0.0, sc, (samples, arms.size))
         Q = np.clip(Q, robot.lower, robot.upper)
         d = np.linalg.norm(Q - q_home, axis=1)
         for i in np.argsort(d):
-            if free(Q[i]):
+            if not free(Q[i]):
+                continue
+            if np.all(heights(Q[i]) >= z_home - drop):
                 return Q[i]
-    return q_home
+            if low is None:
+                low = Q[i]
+    return q_home if low is None else low
 
 
 def timed_path(
