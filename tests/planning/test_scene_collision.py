@@ -1,0 +1,61 @@
+"""The planner's scene collision model: the floor, and starting configurations (pbd issue 6)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from pbd.planning import FrameResolver, PlanContext, free_start
+from pbd.planning._robot_plan import FLOOR, SceneCollision
+from pbd.world import load_robot, load_scene, scene_path
+
+
+@pytest.fixture(scope="module")
+def grasp_setup():
+    robot = load_robot("adero")
+    scene = load_scene(scene_path("grasp_pringles_teach")).sample(np.random.default_rng(0))
+    resolver = FrameResolver(
+        robot.kinematics(), scene.frame_tree(), T_w_root=scene.robot.T_world_base
+    )
+    coll = SceneCollision(robot, scene, resolver)
+    return robot, resolver, coll, coll.checker(PlanContext(resolver, {}, {}))
+
+
+def _arm(robot, side):
+    return np.asarray(robot.arms[side], dtype=np.intp)
+
+
+def test_an_arm_through_the_floor_collides_and_the_robot_base_does_not(grasp_setup):
+    robot, resolver, coll, free = grasp_setup
+    assert FLOOR in coll.world
+    q = free_start(robot, robot.home.copy(), free, seed=0)
+    assert free(q)  # the base and torso stand on the floor without colliding with it
+    # Random right-arm configurations whose hand reaches below the floor must collide with it.
+    rng = np.random.default_rng(1)
+    cols = _arm(robot, "right")
+    tip = robot.arm_tips["right"]
+    below = 0
+    for _ in range(300):
+        x = q.copy()
+        x[cols] = rng.uniform(robot.lower[cols], robot.upper[cols])
+        if resolver.poses([tip], x[None])[0, 0][2, 3] > -0.05:
+            continue
+        below += 1
+        P = resolver.poses(coll.links, x[None])[0]
+        coll.world.set_poses({n: P[k] for k, n in enumerate(coll.links)})
+        pairs = coll.world.colliding_pairs()
+        assert any(FLOOR in p for p in pairs), pairs
+    assert below >= 3
+
+
+def test_free_start_keeps_the_hands_at_home_height(grasp_setup):
+    robot, resolver, _, free = grasp_setup
+    home = robot.home.copy()
+    assert not free(home)  # adero's home reaches into the table
+    tips = list(robot.arm_tips.values())
+    z_home = resolver.poses(tips, home[None])[0][:, 2, 3]
+    for seed in range(6):
+        q = free_start(robot, home, free, seed=seed)
+        assert free(q)
+        z = resolver.poses(tips, q[None])[0][:, 2, 3]
+        assert np.all(z >= z_home - 0.05 - 1e-9), (seed, z, z_home)
