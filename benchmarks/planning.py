@@ -225,28 +225,33 @@ def bench_check(m: int = 170, reps: int = 500, seed: int = 0) -> list[dict]:
         ("reference_us", lambda q: cs.satisfied(RobotWorldState(robot, resolver, q[None]))),
     ):
         n = reps if backend != "reference_us" else max(10, reps // 20)
-        fn(Q[0])
-        t = np.empty(n)
-        for i in range(n):
-            t0 = time.perf_counter()
-            fn(Q[i])
-            t[i] = (time.perf_counter() - t0) * 1e6
-        out.append(
-            {
-                "problem": f"check_{m}",
-                "backend": backend,
-                "seeds": str(seed),
-                "time_limit_s": "",
-                "runs": n,
-                "successes": n,
-                "success_rate": 1.0,
-                "median_s": float(np.median(t)),
-                "mean_s": float(np.mean(t)),
-                "std_s": float(np.std(t)),
-                "failures": "",
-            }
-        )
+        out.append(_time_check(f"check_{m}", backend, fn, Q[:n], seed))
     return out
+
+
+def _time_check(
+    problem: str, backend: str, fn: Callable[[np.ndarray], object], Q: np.ndarray, seed: int
+) -> dict:
+    """A check row: microseconds of ``fn(q)`` per configuration of ``Q`` (after one warm-up)."""
+    fn(Q[0])
+    t = np.empty(Q.shape[0])
+    for i, q in enumerate(Q):
+        t0 = time.perf_counter()
+        fn(q)
+        t[i] = (time.perf_counter() - t0) * 1e6
+    return {
+        "problem": problem,
+        "backend": backend,
+        "seeds": str(seed),
+        "time_limit_s": "",
+        "runs": t.size,
+        "successes": t.size,
+        "success_rate": 1.0,
+        "median_s": float(np.median(t)),
+        "mean_s": float(np.mean(t)),
+        "std_s": float(np.std(t)),
+        "failures": "",
+    }
 
 
 def bench_model_check(task: str = "pour_in", reps: int = 500, seed: int = 0) -> list[dict]:
@@ -299,33 +304,11 @@ def bench_model_check(task: str = "pour_in", reps: int = 500, seed: int = 0) -> 
     cc = CompiledConstraints(ConstraintSet(tuple(cs)), resolver, robot.joint_names)
     rng = np.random.default_rng(seed)
     Q = rng.uniform(robot.lower, robot.upper, size=(reps, robot.dof))
-    out = []
-    for backend, fn in (
-        ("compiled_us", lambda q: cc.satisfied(q[None])),
-        ("compiled_distances_us", lambda q: cc.distances(q[None])),
-    ):
-        fn(Q[0])
-        t = np.empty(reps)
-        for i in range(reps):
-            t0 = time.perf_counter()
-            fn(Q[i])
-            t[i] = (time.perf_counter() - t0) * 1e6
-        out.append(
-            {
-                "problem": f"check_{task}_{arc_id}_{len(cs)}",
-                "backend": backend,
-                "seeds": str(seed),
-                "time_limit_s": "",
-                "runs": reps,
-                "successes": reps,
-                "success_rate": 1.0,
-                "median_s": float(np.median(t)),
-                "mean_s": float(np.mean(t)),
-                "std_s": float(np.std(t)),
-                "failures": "",
-            }
-        )
-    return out
+    problem = f"check_{task}_{arc_id}_{len(cs)}"
+    return [
+        _time_check(problem, "compiled_us", lambda q: cc.satisfied(q[None]), Q, seed),
+        _time_check(problem, "compiled_distances_us", lambda q: cc.distances(q[None]), Q, seed),
+    ]
 
 
 def _write_csv(path: Path, rows: list[dict], fields: tuple[str, ...] = FIELDS) -> None:

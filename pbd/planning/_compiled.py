@@ -270,30 +270,36 @@ class CompiledConstraints:
         # Non-finite values (no information) count as violated, as in pbd.constraints.
         return np.where(np.isfinite(D), D, np.inf)
 
-    def _inside(self, Q: NDArray[np.float64]) -> NDArray[np.bool_]:
+    def _inside(self, Q: NDArray[np.float64], tol: float = 0.0) -> NDArray[np.bool_]:
+        """``(n, m)``: constraint j holds within ``tol`` (distance <= tol; inclusion at 0)."""
         ok = np.empty((Q.shape[0], self.m), dtype=bool)
         if self._types:
             V = self._cart_values(self.poses(Q))
             finite = np.all(np.isfinite(V), axis=-1)
             for b in self._buckets:
-                ok[:, b.cols] = b.regions.contains(V[:, b.vrows]) & finite[:, b.vrows]
+                Vb = V[:, b.vrows]
+                got = b.regions.contains(Vb) if tol <= 0.0 else b.regions.within(Vb, tol)
+                ok[:, b.cols] = got & finite[:, b.vrows]
         for j, idx, c in self._config:
-            ok[:, j] = c.region.contains(Q[:, idx])
+            if tol <= 0.0:
+                ok[:, j] = c.region.contains(Q[:, idx])
+            else:
+                ok[:, j] = c.region.distance(Q[:, idx]) <= tol
         if self._other:
             state = self.state_factory(Q)  # type: ignore[misc]
             for j in self._other:
-                ok[:, j] = self.constraints[j].satisfied(state)
+                c = self.constraints[j]
+                ok[:, j] = c.satisfied(state) if tol <= 0.0 else c.distance(state) <= tol
         return ok
 
     def violations(self, Q: ArrayLike, tol: float = 0.0) -> NDArray[np.bool_]:
         """``(n, m)``: True where constraint j is violated by more than ``tol``.
 
-        With ``tol = 0`` this is region inclusion (no distances are computed).
+        Region groups answer "within ``tol``" without exact distances where they can (a convex
+        hull needs one only in its ``margin + tol`` band); with ``tol = 0`` this is inclusion.
         """
         Q = np.atleast_2d(np.asarray(Q, dtype=np.float64))
-        if tol <= 0.0:
-            return ~self._inside(Q)
-        return self.distances(Q) > tol
+        return ~self._inside(Q, tol)
 
     def satisfied(self, Q: ArrayLike, tol: float = 0.0) -> NDArray[np.bool_]:
         """``(n,)``: True where every constraint holds within ``tol``."""

@@ -81,6 +81,10 @@ class RegionGroup(ABC):
         """Inclusion ``(n, m)`` (cheaper than the distance for most kinds)."""
         return self.distance(V) <= 0.0
 
+    def within(self, V: NDArray[np.float64], tol: float) -> NDArray[np.bool_]:
+        """``(n, m)``: distance at most ``tol`` (m or rad)."""
+        return self.distance(V) <= tol
+
 
 class _FramedGroup(RegionGroup):
     def __init__(self, regions: Sequence[Box | Sphere | Cylinder]):
@@ -355,7 +359,7 @@ class HullGroup(RegionGroup):
         off = np.where((kf == 0)[:, None], face, R[first, np.maximum(kf - 1, 0)])
         return hj[starts], ii[starts], np.sqrt(best), off
 
-    def _fast_eval(self, V: NDArray[np.float64], what: str) -> NDArray:
+    def _fast_eval(self, V: NDArray[np.float64], what: str, tol: float = 0.0) -> NDArray:
         """``what`` in distance / contains / project for the fast hulls: ``(n, mf[, 3])``."""
         n, mf = V.shape[0], self._fast.size
         if what == "project":
@@ -363,7 +367,9 @@ class HullGroup(RegionGroup):
         else:
             out = np.zeros((n, mf), dtype=bool if what == "contains" else np.float64)
         step = max(1, _HULL_CHUNK // max(1, self._N.shape[0]))
-        marg = self._margin[:, None]
+        # "contains" with tol > 0 is "within tol": inclusion in the hull dilated by margin + tol.
+        wide = self._margin + tol
+        marg = wide[:, None]
         for i0 in range(0, n, step):
             Vc = V[i0 : i0 + step, self._fast]
             A = np.einsum("nmi,mij->mnj", Vc - self._mu, self._U)  # (mf, nc, 3)
@@ -378,7 +384,7 @@ class HullGroup(RegionGroup):
                 jj, ii, d, off = self._nearest(A, planes, sel)
             if what == "contains":
                 if sel.any():
-                    ok[jj, ii] = d <= self._margin[jj]
+                    ok[jj, ii] = d <= wide[jj]
                 out[i0 : i0 + step] = ok.T
             elif not sel.any():
                 continue
@@ -392,18 +398,21 @@ class HullGroup(RegionGroup):
                 out[i0 + ii, jj] = Vc[ii, jj] - f[:, None] * D
         return out
 
-    def _eval(self, V: NDArray[np.float64], what: str) -> NDArray:
+    def _eval(self, V: NDArray[np.float64], what: str, tol: float = 0.0) -> NDArray:
         V = np.asarray(V, dtype=np.float64)
         n, m = V.shape[0], len(self.regions)
         shape: tuple[int, ...] = (n, m, V.shape[2]) if what == "project" else (n, m)
         out = np.empty(shape, dtype=bool if what == "contains" else np.float64)
         slow = self._slow
         if self._fast.size and n <= _HULL_VECTOR_MAX:
-            out[:, self._fast] = self._fast_eval(V, what)
+            out[:, self._fast] = self._fast_eval(V, what, tol)
         else:
             slow = range(m)
         for j in slow:
-            out[:, j] = getattr(self.regions[j], what)(V[:, j])
+            if what == "contains" and tol > 0.0:
+                out[:, j] = self.regions[j].distance(V[:, j]) <= tol
+            else:
+                out[:, j] = getattr(self.regions[j], what)(V[:, j])
         return out
 
     def contains(self, V: NDArray[np.float64]) -> NDArray[np.bool_]:
@@ -411,6 +420,9 @@ class HullGroup(RegionGroup):
 
     def distance(self, V: NDArray[np.float64]) -> NDArray[np.float64]:
         return self._eval(V, "distance")
+
+    def within(self, V: NDArray[np.float64], tol: float) -> NDArray[np.bool_]:
+        return self._eval(V, "contains", max(float(tol), 0.0))
 
     def project(self, V: NDArray[np.float64]) -> NDArray[np.float64]:
         return self._eval(V, "project")

@@ -135,3 +135,34 @@ def test_compiled_position_constraint_with_hull_has_gradient(albert, scene_resol
     r, J = cc.residual(q)
     assert r.shape == (3,) and J.shape == (3, robot.dof)
     np.testing.assert_allclose(np.linalg.norm(r), cc.distances(q[None])[0, 0], atol=1e-10)
+
+
+@pytest.mark.parametrize("tol", [1e-4, 5e-3])
+def test_within_tolerance_matches_the_distance(setup, vectorised, tol):
+    hulls, V = setup
+    g = region_group(hulls)
+    D = g.distance(V)
+    W = g.within(V, tol)
+    # Values whose distance is within 1e-12 of tol may fall either way (rounding).
+    clear = np.abs(D - tol) > 1e-12
+    np.testing.assert_array_equal(W[clear], (D <= tol)[clear])
+    assert (~W).any() and W.any()
+
+
+def test_compiled_violations_with_tolerance_match_distances(albert, scene_resolver):
+    robot, _ = albert
+    rng = np.random.default_rng(5)
+    cs = []
+    for j in range(6):
+        P = rng.normal(size=(40, 3)) * 0.05 + [0.4, -0.2 + 0.08 * j, 0.9]
+        cs.append(
+            PositionConstraint(
+                id=f"p{j}", frames=("right/tcp", "world", "world"), region=ConvexHull(P, 0.002)
+            )
+        )
+    cc = CompiledConstraints(ConstraintSet(tuple(cs)), scene_resolver, robot.joint_names)
+    Q = rng.uniform(robot.lower, robot.upper, size=(40, robot.dof))
+    for tol in (1e-3, 0.05, 0.3):
+        np.testing.assert_array_equal(cc.violations(Q, tol), cc.distances(Q) > tol)
+        for q in Q[:10]:  # one configuration at a time: the planner's (vectorised) case
+            np.testing.assert_array_equal(cc.violations(q[None], tol), cc.distances(q[None]) > tol)

@@ -14,7 +14,6 @@ from pbd.world import CollisionWorld, HumanHand, find_contacts
 #: Tasks whose scenes the clearance cannot be reached in yet, and why (strict: a fix must
 #: remove the mark).
 KNOWN = {
-    "bottle_in_crate": "crate is one concave mesh; its convex hull fills the crate",
     "cylinder_in_crate": "crate is one concave mesh; its convex hull fills the crate",
     "bottle_in_fridge": "released fingers open into the fridge door",
     "lift_spoon": "pressing with the relaxed posture curls the other fingers into the table",

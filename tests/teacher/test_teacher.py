@@ -171,8 +171,12 @@ def test_mistake_changes_the_pause_count(pour_in, kind, delta):
         # Where the pause was dropped the hands do not come to rest: no still 0.1 s window.
         k = gt["mistake"]["phase"]
         end = gt["phases"][k]["t"][1]
-        near = (t > end - 0.05) & (t < end + 0.05)
-        speeds = [_speed(*demo.wrist[s][:2])[near].max() for s in ("left", "right")]
+        speeds = []
+        for s in ("left", "right"):
+            # Each stream has its own clock offset: its own time mask.
+            ts, ps, _ = demo.wrist[s]
+            near = (ts > end - 0.05) & (ts < end + 0.05)
+            speeds.append(_speed(ts, ps)[near].max())
         assert max(speeds) > 0.02
 
 

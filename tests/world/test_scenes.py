@@ -158,8 +158,11 @@ def test_pour_in_samples_distinct_grid_positions():
         b = tuple(np.round(s.placement("bottle").T_ref_object[:2, 3], 6))
         c = tuple(np.round(s.placement("cup").T_ref_object[:2, 3], 6))
         assert b in grid and c in grid and b != c
+        # The left hand holds the cup: it stands in the left column, the bottle in the middle
+        # one (the teacher never crosses the arms).
+        assert c[1] == 0.25 and b[1] == 0.0
         seen.add((b, c))
-    assert len(seen) > 20
+    assert len(seen) == 9  # every cup/bottle pair of the two columns is drawn
 
 
 def test_sampled_crate_carries_and_joint_ranges():

@@ -3,11 +3,15 @@ format: pbd.scene/1
 name: pour_in
 description: 'Pour-in (§5.2.2, setting 1): the cup (held by the left hand) stands on one of the three
   positions of the left column of a 3x3 grid of table positions, the bottle (grasped and poured by
-  the right hand) on one of the six of the middle and right columns: the teacher never crosses the
-  arms, and every demonstrated wrist pose is one the robot''s arm reaches (pbd.teacher.reachability).'
+  the right hand) on one of the three of the middle column: the teacher never crosses the arms.
+  The robot stands 30 cm higher than the table scenes'' default (shoulders 37 cm above the table
+  top instead of 7 cm, so the elbows stay above it) and 15 cm further back (the nearest cup is
+  then not too close to the left shoulder); the cup''s handle points to the right (world -y), away
+  from the left hand, which grasps it from the left. Every demonstrated subgoal wrist pose is
+  then one the robot''s arms take without collisions (benchmarks/reachability.py, pbd issue 6).'
 robot:
   name: adero
-  base_pose: [0.3, 0, 0, 0, 0, 0.0]
+  base_pose: [0.15, 0, 0.3, 0, 0, 0.0]
 objects:
   table:
     model: table
@@ -20,7 +24,7 @@ objects:
   cup:
     model: cup
     'on': table/top
-    pose: [-0.2, 0.25, 0, 0, 0, 1.570796]
+    pose: [-0.2, 0.25, 0, 0, 0, -1.570796]
 obstacles: {}
 randomize:
   bottle:

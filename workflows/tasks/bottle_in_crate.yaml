@@ -1,7 +1,21 @@
-# Task bottle_in_crate (schemas/task.schema.json). 
+# Task bottle_in_crate (schemas/task.schema.json): bottle in crate, thesis §5.3.2. The right hand
+# grasps the 1.5 l bottle, lifts it, carries it over the crate, puts it into pocket 2, lets go and
+# withdraws (pbd issue 6: the robot must be able to take every subgoal wrist pose).
+# Grasp from above: the crate is 0.26 m deep and the bottle 0.31 m tall, so only the neck and
+# shoulder stick out when it stands in a pocket. A side grasp at the centre of mass would put the
+# hand inside the crate walls (no human, and no robot, can place it that way). Instead the hand
+# is held palm down over the cap (wrist 40 mm above the opening, 66 mm behind and 30 mm to the
+# right of the bottle axis) and the power grasp closes thumb, index and middle finger around the
+# neck and shoulder; in the pocket, and while the fingers open, the hand keeps 8-15 mm from the
+# crate (more than ingest's 5 mm contact threshold).
+# Carry height: the bottle bottom is lifted 0.28 m and carried 0.27 m above the pocket floor, 2 cm
+# over the 0.26 m walls (the bottle keeps >= 14 mm from the crate); higher, adero's right wrist
+# (then ~1.34 m up) leaves its reach. The second set varies the way like the first: wider yaw,
+# 0.30 m lift, 0.29 m carry with a via point.
 format: pbd.task/1
 task: bottle_in_crate
-description: 'Bottle in crate (§5.3.2): grasp the bottle and place it in a crate pocket.'
+description: 'Bottle in crate (§5.3.2): grasp the bottle from above by its neck, carry it over the
+  crate and place it in a crate pocket.'
 scene: bottle_in_crate
 robot: adero
 constraint_set: 1
@@ -11,27 +25,27 @@ demonstrations:
   second: {synthesize: {script: second_script, n: 3, seed: 132}}
 script:
   - {kind: reach, name: pregrasp, hand: right, duration: [0.9, 1.3], posture: open, pause: [0.15, 0.4],
-     target: {frame: bottle/com, orient: world, offset: [-0.05, -0.0650, 0.0, 1.5708, 0, 0], yaw: [-0.3, 0.3], jitter: 0.002},
-     via: [{frame: bottle/com, orient: world, offset: [-0.08, -0.1660, 0.05, 1.5708, 0, 0]}]}
+     target: {frame: bottle/opening, orient: world, offset: [-0.066, -0.03, 0.04, 0, 0, 0], yaw: [-0.3, 0.3], jitter: 0.002},
+     via: [{frame: bottle/opening, orient: world, offset: [-0.12, -0.04, 0.10, 0, 0, 0]}]}
   - {kind: grasp, name: grasp, hand: right, object: bottle, posture: power_cylindrical, force: [2.0, 4.0], duration: [0.5, 0.8], pause: [0.15, 0.4],}
-  - {kind: transport, name: lifted, hand: right, moving: bottle, duration: [0.6, 1.0], target: {frame: current, offset: [0, 0, 0.35, 0, 0, 0], jitter: 0.003}}
+  - {kind: transport, name: lifted, hand: right, moving: bottle, duration: [0.6, 1.0], target: {frame: current, offset: [0, 0, 0.28, 0, 0, 0], jitter: 0.003}}
   - {kind: transport, name: above_goal, hand: right, moving: bottle/bottom, duration: [1.2, 1.8], pause: [0.15, 0.4],
-     target: {frame: crate/pocket_5, orient: keep, offset: [0, 0, 0.32, 0, 0, 0], jitter: 0.004}}
+     target: {frame: crate/pocket_2, orient: keep, offset: [0, 0, 0.27, 0, 0, 0], jitter: 0.004}}
   - {kind: place, name: placed, hand: right, moving: bottle/bottom, duration: [0.6, 1.0], pause: [0.15, 0.4],
-     target: {frame: crate/pocket_5, orient: keep, offset: [0, 0, 0.003, 0, 0, 0]}}
+     target: {frame: crate/pocket_2, orient: keep, offset: [0, 0, 0.003, 0, 0, 0]}}
   - {kind: release, name: released, hand: right, posture: open, duration: [0.4, 0.7], pause: [0.15, 0.4],}
   - {kind: retreat, name: retreat, hand: right, duration: [0.8, 1.2], target: {frame: current, offset: [-0.1, 0, 0.12, 0, 0, 0]}}
 second_script:
   - {kind: reach, name: pregrasp, hand: right, duration: [0.9, 1.3], posture: open, pause: [0.15, 0.4],
-     target: {frame: bottle/com, orient: world, offset: [-0.05, -0.0650, 0.0, 1.5708, 0, 0], yaw: [-0.5, 0.5], jitter: 0.002},
-     via: [{frame: bottle/com, orient: world, offset: [-0.08, -0.1660, 0.05, 1.5708, 0, 0]}]}
+     target: {frame: bottle/opening, orient: world, offset: [-0.066, -0.03, 0.04, 0, 0, 0], yaw: [-0.5, 0.5], jitter: 0.002},
+     via: [{frame: bottle/opening, orient: world, offset: [-0.12, -0.04, 0.10, 0, 0, 0]}]}
   - {kind: grasp, name: grasp, hand: right, object: bottle, posture: power_cylindrical, force: [2.0, 4.0], duration: [0.5, 0.8], pause: [0.15, 0.4],}
-  - {kind: transport, name: lifted, hand: right, moving: bottle, duration: [0.6, 1.0], target: {frame: current, offset: [0, 0, 0.43, 0, 0, 0], jitter: 0.003}}
+  - {kind: transport, name: lifted, hand: right, moving: bottle, duration: [0.6, 1.0], target: {frame: current, offset: [0, 0, 0.30, 0, 0, 0], jitter: 0.003}}
   - {kind: transport, name: above_goal, hand: right, moving: bottle/bottom, duration: [1.2, 1.8], pause: [0.15, 0.4],
-     via: [{frame: crate/pocket_5, orient: keep, offset: [0, 0, 0.37, 0, 0, 0]}],
-     target: {frame: crate/pocket_5, orient: keep, offset: [0, 0, 0.37, 0, 0, 0], jitter: 0.004}}
+     via: [{frame: crate/pocket_2, orient: keep, offset: [0, 0, 0.29, 0, 0, 0]}],
+     target: {frame: crate/pocket_2, orient: keep, offset: [0, 0, 0.29, 0, 0, 0], jitter: 0.004}}
   - {kind: place, name: placed, hand: right, moving: bottle/bottom, duration: [0.6, 1.0], pause: [0.15, 0.4],
-     target: {frame: crate/pocket_5, orient: keep, offset: [0, 0, 0.003, 0, 0, 0]}}
+     target: {frame: crate/pocket_2, orient: keep, offset: [0, 0, 0.003, 0, 0, 0]}}
   - {kind: release, name: released, hand: right, posture: open, duration: [0.4, 0.7], pause: [0.15, 0.4],}
   - {kind: retreat, name: retreat, hand: right, duration: [0.8, 1.2], target: {frame: current, offset: [-0.1, 0, 0.2, 0, 0, 0]}}
 ingest: {rate: 100, contact_threshold: 0.005}
