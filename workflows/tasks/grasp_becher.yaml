@@ -1,4 +1,5 @@
 # Task grasp_becher (schemas/task.schema.json). Right-hand side grasp, palm toward +y.
+# Grasp 2 cm above the com, 10° pitched down, 20° rolled over the top: adero's forearm (iiwa links 5-7) and 1.5x palm clear the table (pbd issue 6).
 format: pbd.task/1
 task: grasp_becher
 description: 'Grasping Becher (§5.2.1, Tables 5.1-5.4): reach with a preshape, grasp, lift; two nodes and one arc.'
@@ -11,14 +12,14 @@ demonstrations:
   second: {synthesize: {script: second_script, n: 3, seed: 110}}
 script:
   - {kind: reach, name: pregrasp, hand: right, duration: [0.9, 1.3], posture: open, pause: [0.15, 0.4],
-     target: {frame: becher/com, orient: world, offset: [-0.05, -0.0550, 0.0, 1.5708, 0, 0], yaw: [-0.3, 0.3], jitter: 0.002},
-     via: [{frame: becher/com, orient: world, offset: [-0.08, -0.1560, 0.05, 1.5708, 0, 0]}]}
+     target: {frame: becher/com, orient: world, offset: [-0.0460, -0.0517, 0.0472, 1.2185, 0.1522, -0.1066], yaw: [-0.3, 0.3], jitter: 0.002},
+     via: [{frame: becher/com, orient: world, offset: [-0.0614, -0.1295, 0.1327, 1.2185, 0.1522, -0.1066]}]}
   - {kind: grasp, name: grasp, hand: right, object: becher, posture: power_cylindrical, force: [2.0, 4.0], duration: [0.5, 0.8], pause: [0.15, 0.4],}
   - {kind: transport, name: lifted, hand: right, moving: becher, duration: [0.6, 1.0], target: {frame: current, offset: [0, 0, 0.1, 0, 0, 0], jitter: 0.003}}
 second_script:
   - {kind: reach, name: pregrasp, hand: right, duration: [0.9, 1.3], posture: open, pause: [0.15, 0.4],
-     target: {frame: becher/com, orient: world, offset: [-0.05, -0.0550, 0.0, 1.5708, 0, 0], yaw: [-0.6, 0.6], jitter: 0.002},
-     via: [{frame: becher/com, orient: world, offset: [-0.08, -0.1560, 0.05, 1.5708, 0, 0]}]}
+     target: {frame: becher/com, orient: world, offset: [-0.0460, -0.0517, 0.0472, 1.2185, 0.1522, -0.1066], yaw: [-0.6, 0.6], jitter: 0.002},
+     via: [{frame: becher/com, orient: world, offset: [-0.0614, -0.1295, 0.1327, 1.2185, 0.1522, -0.1066]}]}
   - {kind: grasp, name: grasp, hand: right, object: becher, posture: power_cylindrical, force: [2.0, 4.0], duration: [0.5, 0.8], pause: [0.15, 0.4],}
   - {kind: transport, name: lifted, hand: right, moving: becher, duration: [0.6, 1.0], target: {frame: current, offset: [0, 0, 0.18, 0, 0, 0], jitter: 0.003}}
 ingest: {rate: 100, contact_threshold: 0.005}
