@@ -171,7 +171,7 @@ def replay_check(
     ]
     try:
         with PhysicsWorld(scene, robot) as world:
-            rr = replay(world, plan, allowed_contacts=allowed)
+            rr = replay(world, plan, allowed_contacts=allowed, touch_from=sp.touch_from)
         rchk = check_constraints(rr, windows, builder, tol=REPLAY_TOL)
     except PbdError as exc:
         return {"success": False, "reason": f"replay failed: {exc}"}

@@ -162,6 +162,7 @@ def replay(
     goal_position_tol: float = 0.01,
     goal_angle_tol: float = math.radians(5.0),
     grasp_force: float = 1e4,
+    touch_from: Mapping[str, float] | None = None,
 ) -> ReplayResult:
     """Execute ``plan`` in ``world`` and check it (see the module docstring).
 
@@ -192,12 +193,18 @@ def replay(
         Final joint (rad), TCP and object position (m) and object angle (rad) tolerances.
     grasp_force : float
         Force limit of the grasp constraints, N.
+    touch_from : mapping str -> float, optional
+        Object -> time (s) from which the robot may touch it until its attachment ends (the
+        planner lets the hand touch an object it is about to grasp from the start of the
+        approach, :attr:`pbd.planning.ScenePlan.touch_from`); a contact that moves the object
+        still fails the object-pose check.
 
     Returns
     -------
     ReplayResult
     """
     robot = world.robot
+    touch = dict(touch_from or {})
     if tuple(plan.joint_names) != tuple(robot.joint_names):
         raise ValueError(
             f"plan joints {plan.joint_names[:3]}... differ from robot {robot.name!r} joints"
@@ -263,7 +270,7 @@ def replay(
         for g in grasps:
             contacts += [x for x in world.contacts(g, contact_tol) if x.body_b != ROBOT]
         for x in contacts:
-            if _expected(x, t, grasps, spans, grasp_window, allowed_contacts):
+            if _expected(x, t, grasps, spans, grasp_window, allowed_contacts, touch):
                 continue
             key = (x.body_a, x.body_b)
             ev = events.get(key)
@@ -354,13 +361,18 @@ def _expected(
     attachments: list[tuple[str, float, float]],
     window: float,
     allowed: Collection[tuple[str, str]],
+    touch: Mapping[str, float] | None = None,
 ) -> bool:
     if allowed and _pair_allowed(x, allowed):
         return True
     if x.body_a == ROBOT:
         if x.body_b in grasps:
             return True
-        return any(o == x.body_b and s - window <= t <= e + window for o, s, e in attachments)
+        t0 = (touch or {}).get(x.body_b)
+        return any(
+            o == x.body_b and min(s, t0 if t0 is not None else s) - window <= t <= e + window
+            for o, s, e in attachments
+        )
     # An attached object touching the world: expected only while it is picked up or put down.
     return any(
         o == x.body_a and (abs(t - s) <= window or abs(t - e) <= window) for o, s, e in attachments

@@ -152,3 +152,21 @@ def test_check_constraints_counts_held_and_violated_constraints(env, pick):
     # The lifted cylinder satisfies the on-table constraint before the lift starts.
     early = check_constraints(res, [((0.0, 2.9), [on_table])], builder)
     assert early.ok and early.outcomes[0].n_states > 0
+
+
+def test_touch_window_starts_robot_object_contacts_early():
+    from pbd.simulation._replay import _expected
+    from pbd.simulation._world import BodyContact
+
+    x = BodyContact("robot", "right_wrist", "can", "base", -1e-4, (0.0, 0.0, 0.0))
+    spans = [("can", 5.0, 8.0)]  # attached from 5 s to 8 s
+    # Without a touch window, the hand may touch the can only around its attachment.
+    assert not _expected(x, 3.0, {}, spans, 0.3, ())
+    assert _expected(x, 4.8, {}, spans, 0.3, ())
+    # The planner let the hand touch it from 2.5 s on (approach to the grasp).
+    assert _expected(x, 3.0, {}, spans, 0.3, (), {"can": 2.5})
+    assert not _expected(x, 2.0, {}, spans, 0.3, (), {"can": 2.5})
+    assert not _expected(x, 8.5, {}, spans, 0.3, (), {"can": 2.5})
+    # Another object is not covered by the can's window.
+    y = BodyContact("robot", "right_wrist", "table", "base", -1e-4, (0.0, 0.0, 0.0))
+    assert not _expected(y, 3.0, {}, spans, 0.3, (), {"can": 2.5})
