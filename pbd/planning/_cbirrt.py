@@ -125,6 +125,10 @@ class CBiRRT:
         Steps per Extend call.
     smoothing_iterations : int
         Shortcut attempts (0 disables smoothing).
+    smoothing_time : float, optional
+        Seconds smoothing may take at most, at least as long as the search took (a planner
+        with a time limit spends it on finding paths, not on polishing one; None: until the
+        time limit).
     sample : callable ``rng -> (d,)``, optional
         Random configuration (default uniform in the bounds).
     distance : callable ``(Q (n, d), q) -> (n,)``, optional
@@ -148,6 +152,7 @@ class CBiRRT:
         epsilon: float = 0.1,
         max_extend_steps: int = 20,
         smoothing_iterations: int = 50,
+        smoothing_time: float | None = 1.0,
         sample: Callable[[np.random.Generator], Vector] | None = None,
         distance: Callable[[NDArray[np.float64], Vector], NDArray[np.float64]] | None = None,
         step: ExtendFn | None = None,
@@ -158,6 +163,7 @@ class CBiRRT:
         self.epsilon = float(epsilon)
         self.max_extend_steps = int(max_extend_steps)
         self.smoothing_iterations = int(smoothing_iterations)
+        self.smoothing_time = None if smoothing_time is None else float(smoothing_time)
         self._sample = sample
         self._distance = distance
         self._step = step
@@ -270,7 +276,11 @@ class CBiRRT:
                     tr_g.payload[k] for k in nodes_g[1:]
                 ]
                 goal_index = int(goal_ids[tr_g.root[ig]])
-                path = self.smooth(raw, rng, deadline=t0 + time_limit)
+                deadline = t0 + time_limit
+                if self.smoothing_time is not None:
+                    now = time.perf_counter()
+                    deadline = min(deadline, now + max(self.smoothing_time, now - t0))
+                path = self.smooth(raw, rng, deadline=deadline)
                 dense = densify(p, path)
                 sizes = (start_tree.n, (tb if ta is start_tree else ta).n)
                 if dense is None:

@@ -342,8 +342,9 @@ class GoalSampler:
             else:
                 v = fn.f_orientation(T1, np.broadcast_to(pose(c.e3), T1.shape))
             values.append(v)
-            # Inclusion is a half-space test; distances to hulls cost ten times more.
-            n_bad += ~c.contains_values(v)
+            # Ranking only: hulls are tested by their facets (exact=False, a superset near the
+            # corners); exact inclusion and distances cost ten times more.
+            n_bad += ~c.contains_values(v, exact=False)
         best = np.flatnonzero(n_bad == n_bad.min())
         extra = np.ones(k)
         if n_bad.min() > 0:

@@ -308,13 +308,20 @@ class ConvexHull(Region):
         """Whether :meth:`project` is available (affine rank ``<= 3``)."""
         return self.rank <= 3
 
-    def contains(self, X: ArrayLike, **kw: Any) -> NDArray[np.bool_]:
+    def contains(self, X: ArrayLike, *, exact: bool = True, **kw: Any) -> NDArray[np.bool_]:
+        """Inclusion ``(n,)`` of points ``X`` ``(n, k)``.
+
+        ``exact=False`` tests the facet-offset polytope ``max_i(n_i . x + b_i) <= margin`` of a
+        full-rank hull only: a superset of the dilated hull (it differs near the corners, within
+        the margin), one matrix product instead of exact distances in the margin band — for
+        ranking many candidates, not for deciding.
+        """
         X = check_points(X, self._k)
         if self.rank == self._k and self._k >= 2:
             A = (X - self._mu) @ self._U
             worst = self._worst(A)
             inside = worst <= self.margin
-            if self.margin == 0 or self.rank >= 4:
+            if self.margin == 0 or self.rank >= 4 or not exact:
                 return inside
             # only points in the margin band need the exact distance
             band = np.flatnonzero(inside & (worst > 0))
