@@ -111,7 +111,10 @@ def test_cli_render_and_check(tmp_path, capsys):
 
 
 def test_cli_reports_colliding_scene(tmp_path, capsys):
-    text = scene_path("pour_in").read_text().replace("pose: [-0.2, -0.25,", "pose: [-0.2, 0.25,")
+    # The bottle moved onto the cup's table position.
+    text = scene_path("pour_in").read_text()
+    text = text.replace("pose: [-0.2, 0.0, 0,", "pose: [-0.2, 0.25, 0,")
+    assert text.count("pose: [-0.2, 0.25, 0,") == 2
     p = tmp_path / "bad.yaml"
     p.write_text(text)
     assert main(["scene", "check", str(p)]) == 1
