@@ -96,6 +96,9 @@ def kuka_iiwa_specs(prefix: str) -> tuple[list[LinkSpec], list[JointSpec], str, 
                 ),
                 float(lim.get("lower", "0")) if lim is not None else 0.0,
                 float(lim.get("upper", "0")) if lim is not None else 0.0,
+                # The source model's torque limits: 100 N m cannot hold an outstretched arm
+                # of 4 kg links (about 150 N m at the shoulder), so the replay sagged.
+                float(lim.get("effort", "100")) if lim is not None else 100.0,
             )
         )
     return links, joints, links[0].name, links[-1].name

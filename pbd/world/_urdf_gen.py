@@ -61,6 +61,8 @@ class JointSpec:
         Unit rotation axis in the joint frame.
     lower, upper : float
         Limits in rad (ignored for fixed joints).
+    effort : float
+        Torque limit, N m (the physics replay's motor limit).
     """
 
     name: str
@@ -71,6 +73,7 @@ class JointSpec:
     axis: NDArray[np.float64] = field(default_factory=lambda: np.array([0.0, 0.0, 1.0]))
     lower: float = 0.0
     upper: float = 0.0
+    effort: float = 100.0
 
 
 @dataclass(frozen=True)
@@ -179,7 +182,8 @@ def urdf_from_specs(
         if j.kind != "fixed":
             out.append(f'    <axis xyz="{_vec(j.axis)}"/>')
             out.append(
-                f'    <limit lower="{fmt(j.lower)}" upper="{fmt(j.upper)}" effort="100" '
+                f'    <limit lower="{fmt(j.lower)}" upper="{fmt(j.upper)}" '
+                f'effort="{fmt(j.effort)}" '
                 'velocity="2"/>'
             )
         out.append("  </joint>")

@@ -280,43 +280,43 @@
     <parent link="left_iiwa_link_0"/><child link="left_iiwa_link_1"/>
     <origin xyz="0 0 0.1575" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.96705972839" upper="2.96705972839" effort="100" velocity="2"/>
+    <limit lower="-2.96705972839" upper="2.96705972839" effort="300" velocity="2"/>
   </joint>
   <joint name="left_iiwa_joint_2" type="revolute">
     <parent link="left_iiwa_link_1"/><child link="left_iiwa_link_2"/>
     <origin xyz="0 0 0.2025" rpy="1.57079632679 0 -3.14159265359"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.09439510239" upper="2.09439510239" effort="100" velocity="2"/>
+    <limit lower="-2.09439510239" upper="2.09439510239" effort="300" velocity="2"/>
   </joint>
   <joint name="left_iiwa_joint_3" type="revolute">
     <parent link="left_iiwa_link_2"/><child link="left_iiwa_link_3"/>
     <origin xyz="0 0.2045 0" rpy="1.57079632679 0 -3.14159265359"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.96705972839" upper="2.96705972839" effort="100" velocity="2"/>
+    <limit lower="-2.96705972839" upper="2.96705972839" effort="300" velocity="2"/>
   </joint>
   <joint name="left_iiwa_joint_4" type="revolute">
     <parent link="left_iiwa_link_3"/><child link="left_iiwa_link_4"/>
     <origin xyz="0 0 0.2155" rpy="1.57079632679 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.09439510239" upper="2.09439510239" effort="100" velocity="2"/>
+    <limit lower="-2.09439510239" upper="2.09439510239" effort="300" velocity="2"/>
   </joint>
   <joint name="left_iiwa_joint_5" type="revolute">
     <parent link="left_iiwa_link_4"/><child link="left_iiwa_link_5"/>
     <origin xyz="0 0.1845 0" rpy="1.5707963268 -2.0694557179e-13 3.14159265359"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.96705972839" upper="2.96705972839" effort="100" velocity="2"/>
+    <limit lower="-2.96705972839" upper="2.96705972839" effort="300" velocity="2"/>
   </joint>
   <joint name="left_iiwa_joint_6" type="revolute">
     <parent link="left_iiwa_link_5"/><child link="left_iiwa_link_6"/>
     <origin xyz="0 0 0.2155" rpy="1.57079632679 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.09439510239" upper="2.09439510239" effort="100" velocity="2"/>
+    <limit lower="-2.09439510239" upper="2.09439510239" effort="300" velocity="2"/>
   </joint>
   <joint name="left_iiwa_joint_7" type="revolute">
     <parent link="left_iiwa_link_6"/><child link="left_iiwa_link_7"/>
     <origin xyz="0 0.081 0" rpy="1.5707963268 -2.0694557179e-13 3.14159265359"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-3.05432619099" upper="3.05432619099" effort="100" velocity="2"/>
+    <limit lower="-3.05432619099" upper="3.05432619099" effort="300" velocity="2"/>
   </joint>
   <joint name="left_flange" type="fixed">
     <parent link="left_iiwa_link_7"/><child link="left_wrist"/>
@@ -446,43 +446,43 @@
     <parent link="right_iiwa_link_0"/><child link="right_iiwa_link_1"/>
     <origin xyz="0 0 0.1575" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.96705972839" upper="2.96705972839" effort="100" velocity="2"/>
+    <limit lower="-2.96705972839" upper="2.96705972839" effort="300" velocity="2"/>
   </joint>
   <joint name="right_iiwa_joint_2" type="revolute">
     <parent link="right_iiwa_link_1"/><child link="right_iiwa_link_2"/>
     <origin xyz="0 0 0.2025" rpy="1.57079632679 0 -3.14159265359"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.09439510239" upper="2.09439510239" effort="100" velocity="2"/>
+    <limit lower="-2.09439510239" upper="2.09439510239" effort="300" velocity="2"/>
   </joint>
   <joint name="right_iiwa_joint_3" type="revolute">
     <parent link="right_iiwa_link_2"/><child link="right_iiwa_link_3"/>
     <origin xyz="0 0.2045 0" rpy="1.57079632679 0 -3.14159265359"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.96705972839" upper="2.96705972839" effort="100" velocity="2"/>
+    <limit lower="-2.96705972839" upper="2.96705972839" effort="300" velocity="2"/>
   </joint>
   <joint name="right_iiwa_joint_4" type="revolute">
     <parent link="right_iiwa_link_3"/><child link="right_iiwa_link_4"/>
     <origin xyz="0 0 0.2155" rpy="1.57079632679 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.09439510239" upper="2.09439510239" effort="100" velocity="2"/>
+    <limit lower="-2.09439510239" upper="2.09439510239" effort="300" velocity="2"/>
   </joint>
   <joint name="right_iiwa_joint_5" type="revolute">
     <parent link="right_iiwa_link_4"/><child link="right_iiwa_link_5"/>
     <origin xyz="0 0.1845 0" rpy="1.5707963268 -2.0694557179e-13 3.14159265359"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.96705972839" upper="2.96705972839" effort="100" velocity="2"/>
+    <limit lower="-2.96705972839" upper="2.96705972839" effort="300" velocity="2"/>
   </joint>
   <joint name="right_iiwa_joint_6" type="revolute">
     <parent link="right_iiwa_link_5"/><child link="right_iiwa_link_6"/>
     <origin xyz="0 0 0.2155" rpy="1.57079632679 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.09439510239" upper="2.09439510239" effort="100" velocity="2"/>
+    <limit lower="-2.09439510239" upper="2.09439510239" effort="300" velocity="2"/>
   </joint>
   <joint name="right_iiwa_joint_7" type="revolute">
     <parent link="right_iiwa_link_6"/><child link="right_iiwa_link_7"/>
     <origin xyz="0 0.081 0" rpy="1.5707963268 -2.0694557179e-13 3.14159265359"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-3.05432619099" upper="3.05432619099" effort="100" velocity="2"/>
+    <limit lower="-3.05432619099" upper="3.05432619099" effort="300" velocity="2"/>
   </joint>
   <joint name="right_flange" type="fixed">
     <parent link="right_iiwa_link_7"/><child link="right_wrist"/>
