@@ -252,8 +252,8 @@ class ConstraintProjector:
         q = np.clip(q, lower, upper)
         iters = 0
         if cc.gradient_columns.size:
-            res = None
-            if self.margin > 0:
+            # Aimed ``margin`` inside first (if set), then plainly from where that ended.
+            for margin in ([self.margin] if self.margin > 0 else []) + [0.0]:
                 res = project_newton(
                     q,
                     self._residual,
@@ -261,19 +261,11 @@ class ConstraintProjector:
                     upper,
                     tol=self.tol,
                     max_iter=self.newton_iter,
-                    margin=self.margin,
-                )
-                q, iters = res.q, res.iterations
-            if res is None or not res.success:
-                res = project_newton(
-                    q,
-                    self._residual,
-                    lower,
-                    upper,
-                    tol=self.tol,
-                    max_iter=self.newton_iter,
+                    margin=margin,
                 )
                 q, iters = res.q, iters + res.iterations
+                if res.success:
+                    break
         d = cc.distances(q[None])[0]
         worst = float(d.max(initial=0.0))
         if worst <= self.tol:
