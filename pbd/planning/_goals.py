@@ -242,6 +242,7 @@ class GoalSampler:
                 if isinstance(c, PositionConstraint) and c.e1 == f
             ]
         self._q_seed: NDArray[np.float64] | None = None
+        self._held: frozenset[int] = frozenset()
         # Only bodies that move with the robot can be placed by IK.
         self.pairs = {f: ps for f, ps in pairs.items() if self.resolver.depends_on_q(f)}
         self.candidates = max(1, int(candidates))
@@ -381,6 +382,38 @@ class GoalSampler:
         res = self.kin.ik(chain, tip, target, q_seed=q, rng=seed, restarts=self.ik_restarts)
         return res.q
 
+    def _held_chains(self, q: NDArray[np.float64]) -> frozenset[int]:
+        """Chains that need not move at ``q``: every required constraint on a body they move
+        holds there (e.g. the resting hand of a two-handed task while the other hand grasps).
+
+        Empty when every chain would be held (nothing left to sample) or when a violated
+        constraint's body moves with no chain. Re-solving a held arm by IK from random seeds
+        finds other elbow branches of the same pose, often in self-collision or in the table
+        (pour-in n2: most satisfied goals collided that way).
+        """
+        if len(self.chains) < 2:
+            return frozenset()
+        parts = [self.target] if self.target is not self.node else [self.node, *self.arcs]
+        cs = [c for p in parts for c in p.constraints]
+        viol = np.concatenate([p.violations(q[None], self.tol)[0] for p in parts])
+        moving = set()
+        for c, v in zip(cs, viol, strict=True):
+            if not v:
+                continue
+            body = c.frames[0]
+            if body in self.chains:  # a configuration constraint names its chain
+                moving.add(self.chains.index(body))
+                continue
+            try:
+                on_robot = self.resolver.depends_on_q(body)
+            except (KeyError, ValueError):
+                return frozenset()
+            if not on_robot:
+                return frozenset()
+            moving.add(self._chain_of(body, q))
+        held = frozenset(range(len(self.chains))) - moving
+        return held if len(held) < len(self.chains) else frozenset()
+
     def _other_branch(
         self, q: NDArray[np.float64], rng: np.random.Generator
     ) -> NDArray[np.float64] | None:
@@ -399,6 +432,8 @@ class GoalSampler:
         for _ in range(self.branch_tries):
             x = q.copy()
             for k, (chain, tip) in enumerate(zip(self.chains, self.tips, strict=True)):
+                if k in self._held:
+                    continue
                 cols = self._chain_cols[k]
                 seed = x.copy()
                 seed[cols] = rng.uniform(self.lower[cols], self.upper[cols])
@@ -433,6 +468,19 @@ class GoalSampler:
         rng = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
         q_seed = np.asarray(q_seed, dtype=np.float64)
         self._q_seed = q_seed
+        held = self._held_chains(q_seed)
+        self._held = held
+        # Random IK seeds only for the chains that must move (a held arm keeps its branch).
+        move_idx = (
+            np.unique(np.concatenate([c for k, c in enumerate(self._chain_cols) if k not in held]))
+            if len(held) < len(self.chains)
+            else self.chain_idx
+        )
+        groups = [
+            bodies
+            for bodies in self._groups.values()
+            if self._chain_of(bodies[0], q_seed) not in held
+        ]
         projector = ConstraintProjector(
             self.target,
             self.lower,
@@ -460,24 +508,20 @@ class GoalSampler:
             attempts += 1
             q = q_seed.copy()
             chosen = []
-            for bodies in self._groups.values():
+            for bodies in groups:
                 ps = self.pairs[bodies[int(rng.integers(len(bodies)))]]
                 chosen.append(ps[int(rng.integers(len(ps)))])
             if chosen and attempts % 2 == 0:
                 # Every other attempt seeds IK from a random arm configuration: IK from the
                 # current configuration keeps finding the same (possibly colliding) branch,
                 # e.g. elbow down into a table.
-                q[self.chain_idx] = rng.uniform(
-                    self.lower[self.chain_idx], self.upper[self.chain_idx]
-                )
+                q[move_idx] = rng.uniform(self.lower[move_idx], self.upper[move_idx])
             if chosen:
                 for pair in self._order(chosen):
                     T = self._body_pose(pair, q, rng)
                     q = self._ik(T, pair.frame, q, int(rng.integers(2**31)))
             else:
-                q[self.chain_idx] = rng.uniform(
-                    self.lower[self.chain_idx], self.upper[self.chain_idx]
-                )
+                q[move_idx] = rng.uniform(self.lower[move_idx], self.upper[move_idx])
             pre = self.node.violations(q[None], self.tol)[0] if chosen else None
             res = projector(q)
             q = res.q

@@ -99,3 +99,63 @@ def test_inconsistent_constraints_give_empty_set_and_statistics(albert):
     # Every attempt violates at least one of the two incompatible constraints.
     total_fail = gs.statistics["tcp.pos"].failure + gs.statistics["tcp.far"].failure
     assert total_fail >= gs.attempts
+
+
+def _two_arm_node(left_box):
+    """adero: the right TCP on a ring around a bottle; the left TCP in ``left_box`` (world)."""
+    from pbd.world import load_robot
+
+    robot = load_robot("adero")
+    kin = robot.kinematics()
+    bottle = transform_from_pose([0.75, -0.25, 0.8, 0, 0, 0])
+    resolver = FrameResolver(kin, {"bottle": bottle})
+    node = ConstraintSet(
+        (
+            PositionConstraint(
+                id="right.pos",
+                frames=("right/tcp", "bottle", "bottle"),
+                region=Cylinder([0, 0, 0], [0, 0, 0], [0.05, 0.08], [2.4, 3.9], [0.08, 0.1]),
+            ),
+            PositionConstraint(
+                id="left.pos", frames=("left/tcp", "world", "world"), region=left_box
+            ),
+        )
+    )
+    cc = CompiledConstraints(node, resolver, robot.joint_names)
+    sampler = GoalSampler(
+        cc, [], kin, ("left", "right"), ("left/tcp", "right/tcp"), robot.lower, robot.upper
+    )
+    return robot, resolver, cc, sampler
+
+
+def test_an_arm_whose_constraints_hold_keeps_its_configuration():
+    from pbd.world import load_robot
+
+    robot = load_robot("adero")
+    p_left = FrameResolver(robot.kinematics(), {}).poses(["left/tcp"], robot.home[None])[0, 0]
+    # A 2 cm box around the left TCP at home: obeyed at the seed, so the left arm is held.
+    box = Box(p_left[:3, 3], [0, 0, 0], [-0.02] * 3, [0.02] * 3)
+    robot, _, cc, sampler = _two_arm_node(box)
+    gs = sampler.sample(robot.home, rng=3, max_goals=3, time_limit=20.0)
+    assert sampler._held == frozenset({0})
+    assert gs.goals.shape[0] == 3
+    assert cc.satisfied(gs.goals, 1e-4).all()
+    left = np.array(robot.arms["left"])
+    right = np.array(robot.arms["right"])
+    # The held arm moves by projection only (it starts obeying its constraint): stays close.
+    assert np.abs(gs.goals[:, left] - robot.home[left]).max() < 0.05
+    assert np.abs(gs.goals[:, right] - robot.home[right]).max() > 0.1
+
+
+def test_no_arm_is_held_when_its_constraint_is_violated():
+    from pbd.world import load_robot
+
+    robot = load_robot("adero")
+    p_left = FrameResolver(robot.kinematics(), {}).poses(["left/tcp"], robot.home[None])[0, 0]
+    # 20 cm away from the left TCP at home: the left arm must move too.
+    box = Box(p_left[:3, 3] + [0.0, 0.0, 0.2], [0, 0, 0], [-0.03] * 3, [0.03] * 3)
+    robot, _, cc, sampler = _two_arm_node(box)
+    gs = sampler.sample(robot.home, rng=3, max_goals=2, time_limit=20.0)
+    assert sampler._held == frozenset()
+    assert gs.goals.shape[0] >= 1
+    assert cc.satisfied(gs.goals, 1e-4).all()
