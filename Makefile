@@ -18,8 +18,10 @@ $(STAMP): pyproject.toml requirements.lock
 	$(BIN)/python -m pip install --quiet --no-deps -e .
 	touch $(STAMP)
 
+# Two test workers (or two pipeline jobs) on two cores: one BLAS thread each, or the small
+# matrix products of planning wait for busy cores (benchmarks/blas_threads.py).
 test: setup
-	$(BIN)/python -m pytest -n 2 tests
+	OPENBLAS_NUM_THREADS=1 $(BIN)/python -m pytest -n 2 tests
 
 lint: setup
 	$(BIN)/ruff check pbd stages tests benchmarks
@@ -27,7 +29,7 @@ lint: setup
 
 # Rules call `python -m stages.<stage>`: the venv's bin/ goes first on PATH.
 demo: setup
-	PATH="$(CURDIR)/$(BIN):$$PATH" $(BIN)/snakemake --cores $(CORES) --config task=$(TASK)
+	OPENBLAS_NUM_THREADS=1 PATH="$(CURDIR)/$(BIN):$$PATH" $(BIN)/snakemake --cores $(CORES) --config task=$(TASK)
 
 bench: setup
 	$(BIN)/python benchmarks/regions.py

@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from pbd._threads import with_single_blas_thread
 from pbd.planning._problem import ConstrainedProblem
 
 Vector = NDArray[np.float64]
@@ -239,6 +240,7 @@ class CBiRRT:
 
     # ------------------------------------------------------------------ planning
 
+    @with_single_blas_thread
     def solve(
         self, time_limit: float = 10.0, rng: np.random.Generator | int | None = 0
     ) -> PlannerResult:

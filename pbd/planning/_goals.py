@@ -53,6 +53,7 @@ from types import MappingProxyType
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from pbd._threads import with_single_blas_thread
 from pbd.constraints import (
     Constraint,
     DirectionConstraint,
@@ -452,6 +453,7 @@ class GoalSampler:
                     return x
         return None
 
+    @with_single_blas_thread
     def sample(
         self,
         q_seed: ArrayLike,

@@ -53,6 +53,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from pbd._errors import PbdError
+from pbd._threads import with_single_blas_thread
 from pbd.constraints import ConstraintSet
 from pbd.graph import StrategyGraph, linearize
 from pbd.planning._cbirrt import CBiRRT, PlannerResult
@@ -328,6 +329,7 @@ class GraphPlanner:
             return solve_ompl(problem, time_limit, seed=int(rng.integers(2**31)))
         return CBiRRT(problem, epsilon=self.epsilon).solve(time_limit, rng=rng)
 
+    @with_single_blas_thread
     def plan(
         self, graph: StrategyGraph, q_start: ArrayLike, rng: np.random.Generator | int | None = 0
     ) -> PlanResult:

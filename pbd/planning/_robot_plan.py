@@ -29,6 +29,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from pbd._threads import with_single_blas_thread
 from pbd.constraints import PositionConstraint
 from pbd.graph import StrategyGraph
 from pbd.io import Attachment, Plan, PlanRegion, densify
@@ -396,6 +397,7 @@ def robot_grasp_quality(
     return float(eps), res.q
 
 
+@with_single_blas_thread
 def plan_in_scene(
     graph: StrategyGraph,
     scene: Scene,
