@@ -7,9 +7,11 @@ same records the planner uses:
 * the floor is pybullet's ``plane.urdf``;
 * every scene instance is exported with :func:`pbd.world.export_urdf` into a cache directory
   (``$PBD_CACHE_DIR/objects`` or ``~/.cache/pbd/objects``, keyed by the object's digest) and
-  loaded at its scene pose. Furniture, obstacles and articulated objects get a fixed base (their
-  joints still move, with the database's joint friction); every other object is a free rigid
-  body with its database mass, so a push or a slip shows up in the replay;
+  loaded at its scene pose. Furniture and obstacles get a fixed base (the joints of articulated
+  furniture such as a fridge door still move, with the database's joint friction); every other
+  object is a free body with its database mass, so a push or a slip shows up in the replay. That
+  includes articulated objects that are not furniture (a bottle with a screw cap): a fixed base
+  would anchor them to the world, and a grasp constraint on one would hold the arm in place;
 * the robot URDF is loaded with a fixed base at ``scene.robot.T_world_base`` and set to the
   scene's (or the robot's home) configuration;
 * gravity 9.81 m/s^2 along -z, a fixed time step of 1/240 s (pybullet's default, so results are
@@ -136,7 +138,8 @@ class PhysicsWorld:
             poses = scene.object_poses()
             for pl in scene.placements:
                 model = scene.models[pl.name]
-                fixed = pl.obstacle or model.category == "furniture" or model.articulated
+                # Not ``model.articulated``: a bottle's cap joint does not make it furniture.
+                fixed = pl.obstacle or model.category == "furniture"
                 p, q = _pq(poses[pl.name])
                 uid = c.loadURDF(
                     str(export_urdf(model, cache)),

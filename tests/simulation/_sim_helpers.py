@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 from pathlib import Path
 
 import numpy as np
@@ -26,15 +27,18 @@ SCENE_DOC = {
 DOWN = np.array([0.0, 0.0, -1.0])
 
 
-def write_scene(directory: Path) -> Path:
-    """The test scene as a YAML file in ``directory``."""
-    path = Path(directory) / "sim_test.yaml"
-    path.write_text(yaml.safe_dump(SCENE_DOC), encoding="utf-8")
+def write_scene(directory: Path, model: str = "cylinder") -> Path:
+    """The test scene as a YAML file in ``directory``; ``model`` replaces the cylinder's model
+    (the instance keeps its name ``cylinder`` and its pose)."""
+    doc = copy.deepcopy(SCENE_DOC)
+    doc["objects"]["cylinder"]["model"] = model
+    path = Path(directory) / f"sim_test_{model}.yaml"
+    path.write_text(yaml.safe_dump(doc), encoding="utf-8")
     return path
 
 
-def scene_at(directory: Path) -> Scene:
-    return load_scene(write_scene(directory))
+def scene_at(directory: Path, model: str = "cylinder") -> Scene:
+    return load_scene(write_scene(directory, model))
 
 
 def metadata(success: bool = True) -> dict:
@@ -86,12 +90,13 @@ def free_plan(robot: Robot, scene: Scene, duration: float = 3.0) -> Plan:
     )
 
 
-def pick_plan(robot: Robot, scene: Scene) -> Plan:
+def pick_plan(robot: Robot, scene: Scene, height: float = 0.26) -> Plan:
     """Home -> above the cylinder -> grasp pose (attach) -> lift 15 cm, object attached from
-    t = 3 s to the end; the hand stays clear of the cylinder (the grasp is a fixed joint)."""
+    t = 3 s to the end; the TCP grasps ``height`` m above the object frame, so the hand stays
+    clear of the 18 cm cylinder (the grasp is a fixed joint)."""
     kin = robot.kinematics()
     T_w_o = scene.object_poses()["cylinder"]
-    grasp = T_w_o[:3, 3] + [0.0, 0.0, 0.26]
+    grasp = T_w_o[:3, 3] + [0.0, 0.0, height]
     q_pre = ik_down(robot, scene, grasp + [0.0, 0.0, 0.10], robot.home)
     q_g = ik_down(robot, scene, grasp, q_pre)
     q_l = ik_down(robot, scene, grasp + [0.0, 0.0, 0.15], q_g)
@@ -122,5 +127,35 @@ def through_table_plan(robot: Robot, scene: Scene) -> Plan:
         Q,
         static_objects(scene, 2),
         metadata=metadata(success=False),
+        T_world_base=scene.robot.T_world_base,
+    )
+
+
+def closed_grasp_plan(robot: Robot, scene: Scene, height: float = 0.12) -> Plan:
+    """The hand closed around the object (fingers flexed into it), attached from t = 0; hold
+    0.2 s (within the replay's grasp window, in which the object may still touch the table),
+    then lift 15 cm in 1.5 s. The start configuration interpenetrates the object."""
+    kin = robot.kinematics()
+    T_w_o = scene.object_poses()["cylinder"]
+    grasp = T_w_o[:3, 3] + [0.0, 0.0, height]
+    q_g = ik_down(robot, scene, grasp, robot.home)
+    q_l = ik_down(robot, scene, grasp + [0.0, 0.0, 0.15], q_g)
+    for name in robot.joint_names:
+        if name.endswith("_flex"):
+            closed = 0.8 if "proximal" in name else 0.6
+            q_g[robot.joint_index(name)] = q_l[robot.joint_index(name)] = closed
+    Q = np.stack([q_g, q_g, q_l])
+    times = np.array([0.0, 0.2, 1.7])
+    tcp = kin.batch_fk(Q, ["right/tcp"], T_w_root=scene.robot.T_world_base)["right/tcp"]
+    T_tcp_o = invert_transform(tcp[0]) @ T_w_o
+    objects = static_objects(scene, 3)
+    objects["cylinder"][2] = tcp[2] @ T_tcp_o
+    return Plan(
+        times,
+        robot.joint_names,
+        Q,
+        objects,
+        attachments=(Attachment("cylinder", "right/tcp", 0.0, 1.7),),
+        metadata=metadata(),
         T_world_base=scene.robot.T_world_base,
     )

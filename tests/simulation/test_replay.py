@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from _sim_helpers import free_plan, pick_plan, scene_at, through_table_plan
+from _sim_helpers import closed_grasp_plan, free_plan, pick_plan, scene_at, through_table_plan
 
 from pbd.constraints import ForceConstraint, PositionConstraint
 from pbd.io import densify
@@ -95,6 +95,54 @@ def test_attached_object_follows_the_tcp(pick):
     # The object was lifted 15 cm with the hand.
     lift = res.object_poses["cylinder"][-1, 2, 3] - res.object_poses["cylinder"][0, 2, 3]
     assert lift == pytest.approx(0.15, abs=5e-3)
+
+
+@pytest.fixture(scope="module")
+def bottle_env(tmp_path_factory):
+    """The test scene with a 0.55 kg PET bottle whose screw cap turns on a revolute joint (an
+    articulated object that is not furniture) in place of the cylinder."""
+    d = tmp_path_factory.mktemp("sim-bottle")
+    return load_robot("albert"), scene_at(d, "coke_plastic_small"), d / "urdf-cache"
+
+
+def test_grasped_articulated_bottle_is_lifted_and_the_arm_tracks(bottle_env):
+    robot, scene, cache = bottle_env
+    # The bottle is 4 cm taller than the cylinder: grasp 4 cm higher to stay clear of it.
+    plan = densify(pick_plan(robot, scene, height=0.30), robot.kinematics())
+    with PhysicsWorld(scene, robot, cache_dir=cache) as world:
+        # A cap joint does not anchor the bottle to the world (a fixed base would hold the arm).
+        assert not world.fixed["cylinder"]
+        res = replay(world, plan)
+    assert res.success, res.reason
+    assert res.tcp_error.max() < 5e-3
+    assert res.final_tcp_error < 2e-3
+    lift = res.object_poses["cylinder"][-1, 2, 3] - res.object_poses["cylinder"][0, 2, 3]
+    assert lift == pytest.approx(0.15, abs=5e-3)
+    dp, da = res.final_object_errors["cylinder"]
+    assert dp < 5e-3 and da < np.radians(2.0)
+
+
+@pytest.mark.parametrize("model", ["cylinder", "coke_plastic_small"])
+def test_closed_hand_around_an_attached_object_does_not_fight_the_grasp(tmp_path, model):
+    robot = load_robot("albert")
+    scene = scene_at(tmp_path, model)
+    plan = densify(closed_grasp_plan(robot, scene), robot.kinematics())
+    with PhysicsWorld(scene, robot, cache_dir=tmp_path / "urdf-cache") as world:
+        world.set_configuration(plan.positions[0])
+        # The closed fingers and the wrist are inside the object (> 5 mm deep) ...
+        depth = -world.closest("robot", "cylinder", 0.0)
+        assert depth > 5e-3
+        res = replay(world, plan)
+        # ... yet while attached no contact pushes the object against the constraint:
+        assert res.success, res.reason
+        assert res.contacts == ()
+        assert res.tcp_error.max() < 5e-3
+        assert res.joint_error.max() < 0.01
+        lift = res.object_poses["cylinder"][-1, 2, 3] - res.object_poses["cylinder"][0, 2, 3]
+        assert lift == pytest.approx(0.15, abs=5e-3)
+        # Once the grasp is released (end of the replay) the hand collides with it again.
+        world.step()
+        assert any(c.body_b == "cylinder" for c in world.contacts("robot"))
 
 
 def test_replay_is_deterministic(env):

@@ -101,3 +101,23 @@ def test_saved_states_restore_robot_and_objects(world):
     world.remove_state(sid)
     np.testing.assert_allclose(world.configuration(), q_before, atol=1e-12)
     np.testing.assert_allclose(world.object_pose("cylinder"), T_before, atol=1e-9)
+
+
+def test_articulated_furniture_is_fixed_and_articulated_objects_are_free(tmp_path):
+    from pbd.world import load_scene, scene_path
+
+    # A fridge (furniture, door joint) and a bottle (screw cap on a revolute joint).
+    scene = load_scene(scene_path("bottle_in_fridge"))
+    with PhysicsWorld(scene, load_robot("albert"), cache_dir=tmp_path / "urdf-cache") as w:
+        assert w.fixed["fridge"] and w.fixed["table"]
+        assert not w.fixed["bottle"]
+        T_fridge = w.object_pose("fridge")
+        T_rest = w.object_pose("bottle")
+        T = T_rest.copy()
+        T[2, 3] += 0.05
+        w.set_object_pose("bottle", T)
+        for _ in range(240):
+            w.step()
+        # The raised bottle falls back onto the table (a fixed base would leave it hanging).
+        np.testing.assert_allclose(w.object_pose("bottle")[:3, 3], T_rest[:3, 3], atol=5e-3)
+        np.testing.assert_allclose(w.object_pose("fridge"), T_fridge, atol=1e-9)
