@@ -23,7 +23,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Collection, Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -95,6 +95,11 @@ class SceneCollision:
     support_margin : float
         Instances closer than this to a grasped object at the start are its support (their
         contacts with it are allowed), m.
+    contact_depth : float
+        How deep a carried object may penetrate another instance, m: placing it on (or sliding
+        it along) a support is contact; deeper is passing through (a bottle through a crate
+        wall). Default: the 5 mm contact threshold of §4.1.2. Contacts between instances that
+        are not carried are the scene's own (objects resting on each other) and never count.
     """
 
     def __init__(
@@ -104,8 +109,10 @@ class SceneCollision:
         resolver: FrameResolver,
         grasps: Sequence[GraspEvent] = (),
         support_margin: float = 0.005,
+        contact_depth: float = 0.005,
     ):
         self.robot = robot
+        self.contact_depth = float(contact_depth)
         self.resolver = resolver
         self.links = [n for n, s in robot.link_shapes.items() if s]
         self.world = CollisionWorld()
@@ -141,6 +148,10 @@ class SceneCollision:
                 for o in self.instances
                 if o != g.object and self.world.distance(g.object, o).distance < support_margin
             ]
+        # Carried objects are checked against the other instances (depth rule, _free_pairs);
+        # pairs of resting instances stay allowed.
+        self.carried = sorted({g.object for g in grasps if g.object in self.world})
+        self.world.disallow([(c, o) for c in self.carried for o in self.instances if o != c])
         self.world.allow(allowed)
         self.frame_links = {f.name: (f.link, f.T_link_frame) for f in robot.frames.values()}
         self._ctx: PlanContext | None = None
@@ -181,6 +192,23 @@ class SceneCollision:
         P = self.resolver.poses([body, link], q)[0]
         return body, invert_transform(P[0]) @ P[1] @ T
 
+    def _unexpected(
+        self, pairs: Sequence[tuple[str, str]], attached: Collection[str]
+    ) -> list[tuple[str, str]]:
+        """The colliding ``pairs`` that count: any with a robot link or the floor, and those
+        of a carried (``attached``) object deeper than :attr:`contact_depth` in another
+        instance."""
+        inst = set(self.instances)
+        out = []
+        for a, b in pairs:
+            if a in inst and b in inst:
+                if not (a in attached or b in attached):
+                    continue
+                if self.world.distance(a, b).distance >= -self.contact_depth:
+                    continue
+            out.append((a, b))
+        return out
+
     def plan_collisions(
         self, plan: Plan, touch_from: Mapping[str, float] | None = None
     ) -> list[tuple[float, str, str]]:
@@ -198,7 +226,8 @@ class SceneCollision:
             poses = {n: P[i, k] for k, n in enumerate(self.links)}
             poses |= {o: T[i] for o, T in plan.object_poses.items() if o in self.world}
             self.world.set_poses(poses)
-            out += [(t, a, b) for a, b in self.world.colliding_pairs()]
+            attached = {a.object for a in plan.attachments if a.start - 1e-9 <= t <= a.end + 1e-9}
+            out += [(t, a, b) for a, b in self._unexpected(self.world.colliding_pairs(), attached)]
         return out
 
     def checker(self, ctx: PlanContext):  # noqa: ANN201 - a closure q -> bool
@@ -208,7 +237,9 @@ class SceneCollision:
             self._configure(ctx)
             P = self.resolver.poses(self.links, np.asarray(q, dtype=np.float64)[None])[0]
             self.world.set_poses({n: P[k] for k, n in enumerate(self.links)})
-            return not self.world.in_collision()
+            if not self.world.in_collision():
+                return True
+            return not self._unexpected(self.world.colliding_pairs(), ctx.attachments)
 
         return free
 

@@ -59,3 +59,53 @@ def test_free_start_keeps_the_hands_at_home_height(grasp_setup):
         assert free(q)
         z = resolver.poses(tips, q[None])[0][:, 2, 3]
         assert np.all(z >= z_home - 0.05 - 1e-9), (seed, z, z_home)
+
+
+@pytest.fixture(scope="module")
+def crate_setup():
+    from pbd.constraints import GraspQualityConstraint
+    from pbd.planning._mapping import GraspEvent
+    from pbd.regions import Hypercube
+
+    robot = load_robot("adero")
+    scene = load_scene(scene_path("bottle_in_crate")).sample(np.random.default_rng(0))
+    resolver = FrameResolver(
+        robot.kinematics(), scene.frame_tree(), T_w_root=scene.robot.T_world_base
+    )
+    quality = GraspQualityConstraint(
+        id="n2.grasp_quality.bottle.right",
+        frames=("bottle",),
+        region=Hypercube([0.0], [0.0], [1e6]),
+        hand="right",
+    )
+    grasp = GraspEvent("bottle", "right", "right/palm", "n2", "n5", quality)
+    coll = SceneCollision(robot, scene, resolver, [grasp])
+    q = free_start(robot, robot.home.copy(), coll.checker(PlanContext(resolver, {}, {})), seed=0)
+    return robot, scene, resolver, coll, q
+
+
+def test_a_carried_object_may_touch_but_not_pass_through_another(crate_setup):
+    robot, scene, resolver, coll, q = crate_setup
+    T_palm = resolver.poses(["right/palm"], q[None])[0, 0]
+    T_pocket = scene.object_poses()["crate"] @ scene.models["crate"].frames["crate/pocket_2"]
+    verdicts = []
+    # The bottle, upright, lowered into a pocket onto and then into the crate's bottom plate.
+    for dz in np.linspace(0.031, -0.029, 25):  # steps of 2.5 mm, off the 5 mm boundary
+        T_b = T_pocket.copy()
+        T_b[2, 3] += dz
+        ctx = PlanContext(resolver, {"bottle": ("right/palm", np.linalg.inv(T_palm) @ T_b)}, {})
+        free = coll.checker(ctx)(q)
+        depth = -coll.world.distance("bottle", "crate").distance
+        assert free == (depth <= coll.contact_depth + 1e-9), (dz, depth)
+        verdicts.append(free)
+    assert any(verdicts) and not all(verdicts)
+
+
+def test_resting_objects_touching_each_other_are_not_collisions(crate_setup):
+    robot, scene, resolver, coll, q = crate_setup
+    # Not carried: the bottle put 2 cm deep into the crate's bottom is the scene's own business.
+    T_b = scene.object_poses()["crate"].copy()
+    T_b[2, 3] -= 0.02
+    free = coll.checker(PlanContext(resolver, {}, {"bottle": T_b}))
+    assert free(q)
+    assert coll.world.distance("bottle", "crate").distance < -coll.contact_depth
