@@ -1,5 +1,5 @@
 # Task grasp_smacks (schemas/task.schema.json). Right-hand side grasp, palm toward +y.
-# Wrist 0.8 cm further from the box side: adero's thicker wrist (iiwa link 7) clears the box at the pregrasp (pbd issue 6).
+# Fingers wrap the box's far vertical edge (MCPs 2 cm past it) for a power grasp; forearm yawed 20° away from the box face so adero's forearm (iiwa links 5-7) clears the box at the pregrasp (pbd issue 6).
 format: pbd.task/1
 task: grasp_smacks
 description: 'Grasping Smacks (§5.2.1, Tables 5.1-5.4): reach with a preshape, grasp, lift; two nodes and one arc.'
@@ -12,14 +12,14 @@ demonstrations:
   second: {synthesize: {script: second_script, n: 3, seed: 117}}
 script:
   - {kind: reach, name: pregrasp, hand: right, duration: [0.9, 1.3], posture: open, pause: [0.15, 0.4],
-     target: {frame: smacks/com, orient: frame, offset: [-0.0500, -0.0620, 0.0000, 1.5708, 0.0000, 0.0000], yaw: [-0.15, 0.15], jitter: 0.002},
-     via: [{frame: smacks/com, orient: frame, offset: [-0.0800, -0.1630, 0.0500, 1.5708, 0.0000, 0.0000]}]}
+     target: {frame: smacks/com, orient: frame, offset: [0.0531, -0.0795, 0.0000, 1.5533, 0.2746, 0.2746], yaw: [-0.15, 0.15], jitter: 0.002},
+     via: [{frame: smacks/com, orient: frame, offset: [0.0231, -0.1805, 0.0500, 1.5533, 0.2746, 0.2746]}]}
   - {kind: grasp, name: grasp, hand: right, object: smacks, posture: power_cylindrical, force: [2.0, 4.0], duration: [0.5, 0.8], pause: [0.15, 0.4],}
   - {kind: transport, name: lifted, hand: right, moving: smacks, duration: [0.6, 1.0], target: {frame: current, offset: [0, 0, 0.1, 0, 0, 0], jitter: 0.003}}
 second_script:
   - {kind: reach, name: pregrasp, hand: right, duration: [0.9, 1.3], posture: open, pause: [0.15, 0.4],
-     target: {frame: smacks/com, orient: frame, offset: [-0.0500, -0.0620, 0.0000, 1.5708, 0.0000, 0.0000], yaw: [-0.25, 0.25], jitter: 0.002},
-     via: [{frame: smacks/com, orient: frame, offset: [-0.0800, -0.1630, 0.0500, 1.5708, 0.0000, 0.0000]}]}
+     target: {frame: smacks/com, orient: frame, offset: [0.0531, -0.0795, 0.0000, 1.5533, 0.2746, 0.2746], yaw: [-0.25, 0.25], jitter: 0.002},
+     via: [{frame: smacks/com, orient: frame, offset: [0.0231, -0.1805, 0.0500, 1.5533, 0.2746, 0.2746]}]}
   - {kind: grasp, name: grasp, hand: right, object: smacks, posture: power_cylindrical, force: [2.0, 4.0], duration: [0.5, 0.8], pause: [0.15, 0.4],}
   - {kind: transport, name: lifted, hand: right, moving: smacks, duration: [0.6, 1.0], target: {frame: current, offset: [0, 0, 0.18, 0, 0, 0], jitter: 0.003}}
 ingest: {rate: 100, contact_threshold: 0.005}
