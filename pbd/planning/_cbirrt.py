@@ -262,6 +262,7 @@ class CBiRRT:
         goal_ids = np.flatnonzero(goal_ok)
         start_tree = ta
         it = 0
+        densify_failures = 0
         while time.perf_counter() - t0 < time_limit:
             it += 1
             q_rnd = self.sample(rng)
@@ -284,17 +285,18 @@ class CBiRRT:
                     deadline = min(deadline, now + max(self.smoothing_time, now - t0))
                 path = self.smooth(raw, rng, deadline=deadline)
                 dense = densify(p, path)
+                if dense is None and (path.shape != raw.shape or not np.array_equal(path, raw)):
+                    # A shortcut that passed the coarse motion check failed at the fine
+                    # resolution: the tree path itself may still hold.
+                    dense = densify(p, raw)
                 sizes = (start_tree.n, (tb if ta is start_tree else ta).n)
                 if dense is None:
-                    return PlannerResult(
-                        False,
-                        np.zeros((0, p.dim)),
-                        time.perf_counter() - t0,
-                        "densify_failed",
-                        "cbirrt",
-                        it,
-                        sizes,
-                    )
+                    # The connection leaves the constraints (or collides) between its nodes at
+                    # the fine resolution: keep searching for another one (a segment of the
+                    # learned bottle-in-crate model lost 10 s to one such connection).
+                    densify_failures += 1
+                    ta, tb = tb, ta
+                    continue
                 return PlannerResult(
                     True,
                     dense,
@@ -308,8 +310,10 @@ class CBiRRT:
                 )
             ta, tb = tb, ta
         sizes = (start_tree.n, (tb if ta is start_tree else ta).n)
+        # Connections were found but none densified: say so rather than "timeout".
+        reason = "densify_failed" if densify_failures else "timeout"
         return PlannerResult(
-            False, np.zeros((0, p.dim)), time.perf_counter() - t0, "timeout", "cbirrt", it, sizes
+            False, np.zeros((0, p.dim)), time.perf_counter() - t0, reason, "cbirrt", it, sizes
         )
 
     # ------------------------------------------------------------------ smoothing

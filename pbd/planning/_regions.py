@@ -3,13 +3,13 @@
 A planner checks a configuration against many constraints whose regions differ only in their
 parameters. Stacking the parameters of m regions of one kind into arrays evaluates all of them
 for n values ``(n, m, 3)`` with a handful of numpy calls instead of m Python calls. The formulas
-are those of :mod:`pbd.regions` (box Eq. 3.27, sphere sector Eq. 3.28–3.31, cylinder sector
-Eq. 3.36–3.39, hypercube Eq. 3.23–3.24), written with per-region parameter arrays; the tests check
-them against the region classes.
+are those of :mod:`pbd.regions` (box Eq. 3.27, sphere sector Eq. 3.28–3.31, cone sector
+Eq. 3.32–3.35, cylinder sector Eq. 3.36–3.39, hypercube Eq. 3.23–3.24), written with per-region
+parameter arrays; the tests check them against the region classes.
 
 Convex hulls (Eq. 3.40–3.42) use :class:`HullGroup`: the facets of all full-rank 3-D hulls in
-one batched product, the exact part only for the values outside. Regions of other kinds (cone,
-ellipsoid sequences, composites) use :class:`GenericGroup`, one call of the region's own methods
+one batched product, the exact part only for the values outside. Regions of other kinds
+(ellipsoid sequences, composites) use :class:`GenericGroup`, one call of the region's own methods
 per region.
 """
 
@@ -22,7 +22,7 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from pbd.regions import Box, ConvexHull, Cylinder, Hypercube, Region, Sphere
+from pbd.regions import Box, Cone, ConvexHull, Cylinder, Hypercube, Region, Sphere
 
 TWO_PI = 2.0 * math.pi
 
@@ -215,6 +215,118 @@ class CylinderGroup(_FramedGroup):
     def project(self, V: NDArray[np.float64]) -> NDArray[np.float64]:
         Y = self._local(V)
         return np.where(self._inside(Y)[..., None], V, self._world(self._nearest(Y)))
+
+
+class ConeGroup(_FramedGroup):
+    """Cone sectors (Eq. 3.32–3.35), with the nearest point of :class:`pbd.regions.Cone`.
+
+    The nearest point lies in the value's own meridian half-plane when its azimuth is on the arc,
+    else in that of the circularly nearer arc end; there it is the nearest point of the region's
+    meridian quadrilateral in ``(s, z)`` (a triangle if ``h0 = 0``, a segment or point when
+    degenerate), ``s`` the signed distance from the axis. Every quadrilateral has four edges, so
+    the edges of all m regions are ``(4, m, 1)`` parameter arrays and the 2-D part is the four
+    clipped segment projections over ``(4, m, n)`` at once, with the inside and degeneracy tests
+    of :func:`pbd.regions._common.polygon_nearest`.
+
+    The local frames are one stacked ``matmul`` per call, which rounds as the regions' own
+    ``X @ R`` does: a value on an axis (every azimuth equally near) then picks the same meridian
+    as :meth:`pbd.regions.Cone.project`, and a value on the boundary is in or out alike.
+    """
+
+    def __init__(self, regions: Sequence[Cone]):
+        super().__init__(regions)
+        self.c = np.stack([r.frame.center for r in regions])[:, None, :]  # (m, 1, 3)
+        self.cRm = self.cR[:, None, :]
+        self.RT = np.ascontiguousarray(self.R.transpose(0, 2, 1))
+
+        def col(values: Sequence[float]) -> NDArray[np.float64]:
+            return np.array(values, dtype=np.float64).reshape(-1, 1)
+
+        self.h0 = col([r.height[0] for r in regions])
+        self.h1 = col([r.height[1] for r in regions])
+        self.t0s = col([r._t2[0] for r in regions])  # tan^2 p0
+        self.t1s = col([r._t2[1] for r in regions])  # tan^2 p1
+        self.a0 = col([r.angle[0] for r in regions])
+        self.w = col([r._width for r in regions])
+        self.a1 = self.a0 + self.w
+        # an infinite width makes the on-arc test true for full circles without a second mask
+        self._warc = np.where(self.w >= TWO_PI, np.inf, self.w)
+        Q = np.stack([r._quad for r in regions]).reshape(len(regions), 4, 2)  # (m, 4, 2) ccw
+        x, y = Q[..., 0], Q[..., 1]
+        ex, ey = np.roll(x, -1, axis=1) - x, np.roll(y, -1, axis=1) - y
+        L2 = ex * ex + ey * ey
+        area2 = np.sum(x * np.roll(y, -1, axis=1) - np.roll(x, -1, axis=1) * y, axis=1)
+        extent = np.abs(Q).max(axis=(1, 2), initial=0.0)
+        # degenerate (segment or point) sections have no interior, as in polygon_nearest
+        self._solid = (area2 > 1e-14 * np.maximum(extent * extent, 1e-300)).reshape(-1, 1)
+        tol = -1e-15 * np.maximum(L2, 1e-300)
+        # zero-length edges have ex = ey = 0, so t = 0 / 1 = 0 (their start vertex)
+        Ls = np.where(L2 > 0, L2, 1.0)
+        # (4, m, 1): edge k of region j at [k, j], so one array op covers all four edges
+        self._x0, self._y0, self._ex, self._ey, self._Ls, self._tol = (
+            np.ascontiguousarray(a.T)[:, :, None] for a in (x, y, ex, ey, Ls, tol)
+        )
+
+    @property
+    def projectable(self) -> NDArray[np.bool_]:
+        """Every cone sector has a nearest point."""
+        return np.ones(self.h0.shape[0], dtype=bool)
+
+    def _local(self, V: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Local values ``(m, n, 3)`` of values ``(n, m, 3)``."""
+        Y = np.matmul(np.asarray(V, dtype=np.float64).transpose(1, 0, 2), self.R)
+        Y -= self.cRm
+        return Y
+
+    def _world(self, Y: NDArray[np.float64]) -> NDArray[np.float64]:
+        """World values ``(n, m, 3)`` of local values ``(m, n, 3)``."""
+        return (np.matmul(Y, self.RT) + self.c).transpose(1, 0, 2)
+
+    def _eval(self, Y: NDArray[np.float64], nearest: bool):
+        """Inclusion ``(m, n)`` of local values ``Y`` ``(m, n, 3)`` and, if ``nearest``, their
+        nearest region points ``(m, n, 3)`` in the local frames (else None)."""
+        y0, y1, z = Y[..., 0], Y[..., 1], Y[..., 2]
+        rho2 = y0 * y0 + y1 * y1
+        z2 = z * z
+        phi = np.arctan2(y1, y0)
+        off = np.mod(phi - self.a0, TWO_PI)
+        on = off <= self._warc
+        # tan form of p0 <= theta <= p1 as in Cone._inside (z >= h0 >= 0); p0 = 0 gives 0 <= rho2
+        inside = (z >= self.h0) & (z <= self.h1) & (rho2 <= z2 * self.t1s)
+        inside &= rho2 >= z2 * self.t0s
+        inside &= on | (rho2 == 0)
+        if not nearest:
+            return inside, None
+        # meridian of the nearer arc end when off the arc (ties go to a0, as nearest_azimuth)
+        astar = np.where(on, phi, np.where(off - self.w < TWO_PI - off, self.a1, self.a0))
+        s = np.hypot(y0, y1) * np.cos(phi - astar)
+        # all four edges at once, (4, m, n): inside test and clipped projection per edge
+        du, dv = s - self._x0, z - self._y0
+        ex, ey = self._ex, self._ey
+        poly = np.logical_and.reduce(ex * dv - ey * du >= self._tol, axis=0) & self._solid
+        # minimum / maximum: np.clip's dispatch costs more than the arithmetic here
+        t = np.minimum(np.maximum((du * ex + dv * ey) / self._Ls, 0.0), 1.0)
+        cu, cv = self._x0 + t * ex, self._y0 + t * ey
+        # argmin takes the first of equally near edges, as polygon_nearest's strict update
+        k = np.argmin((cu - s) ** 2 + (cv - z) ** 2, axis=0)
+        nu, nv = np.choose(k, cu), np.choose(k, cv)
+        ns = np.where(poly, s, nu)
+        nz = np.where(poly, z, nv)
+        return inside, np.stack([ns * np.cos(astar), ns * np.sin(astar), nz], axis=-1)
+
+    def contains(self, V: NDArray[np.float64]) -> NDArray[np.bool_]:
+        return self._eval(self._local(V), False)[0].T
+
+    def distance(self, V: NDArray[np.float64]) -> NDArray[np.float64]:
+        Y = self._local(V)
+        inside, N = self._eval(Y, True)
+        D = N - Y
+        return np.where(inside, 0.0, np.sqrt(np.einsum("mni,mni->mn", D, D))).T
+
+    def project(self, V: NDArray[np.float64]) -> NDArray[np.float64]:
+        Y = self._local(V)
+        inside, N = self._eval(Y, True)
+        return np.where(inside.T[..., None], V, self._world(N))
 
 
 class GenericGroup(RegionGroup):
@@ -432,6 +544,7 @@ _GROUPS: dict[type[Region], type[RegionGroup]] = {
     Box: BoxGroup,
     Hypercube: HypercubeGroup,
     Sphere: SphereGroup,
+    Cone: ConeGroup,
     Cylinder: CylinderGroup,
     ConvexHull: HullGroup,
 }
