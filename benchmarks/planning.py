@@ -254,10 +254,12 @@ def _time_check(
     }
 
 
-def bench_model_check(task: str = "pour_in", reps: int = 500, seed: int = 0) -> list[dict]:
+def bench_model_check(
+    task: str = "pour_in", reps: int = 500, seed: int = 0, model: Path | None = None
+) -> list[dict]:
     """Median µs to check one configuration against the largest arc set of a learned model.
 
-    The model ``models/<task>/preliminary.yaml`` is mapped to the task's robot
+    The model ``model`` (default ``models/<task>/preliminary.yaml``) is mapped to the task's robot
     (:func:`pbd.planning.map_to_robot`) and its largest arc's active geometric constraints
     (position, orientation, direction, configuration; constraints on start frames, which exist
     only once their node is reached, and force/contact/grasp-quality constraints, which need a
@@ -274,7 +276,7 @@ def bench_model_check(task: str = "pour_in", reps: int = 500, seed: int = 0) -> 
     from pbd.planning import FrameResolver, map_to_robot
     from pbd.tasks import load_task
 
-    model = Path("models") / task / "preliminary.yaml"
+    model = Path(model) if model is not None else Path("models") / task / "preliminary.yaml"
     if not model.exists():
         print(f"check_{task}: no {model}, skipped", file=sys.stderr)
         return []
@@ -324,6 +326,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--time-limit", type=float, default=30.0)
     ap.add_argument("--problems", nargs="+", default=["sphere", "torus", "arm", *GRAPHS])
     ap.add_argument("--no-check", action="store_true", help="skip the check_170 rows")
+    ap.add_argument("--check-model", type=Path, help="pour_in model of the check rows")
     args = ap.parse_args(argv)
     for name in args.problems:
         if not (
@@ -334,7 +337,11 @@ def main(argv: list[str] | None = None) -> int:
             known = ", ".join([*SETTINGS, *GRAPHS])
             print(f"unknown problem {name!r}; choose from {known}", file=sys.stderr)
             return 2
-    rows = [] if args.no_check else bench_check() + bench_model_check("pour_in")
+    rows = (
+        []
+        if args.no_check
+        else bench_check() + bench_model_check("pour_in", model=args.check_model)
+    )
     all_runs: list[Run] = []
     for name in args.problems:
         if name in SETTINGS:

@@ -4,7 +4,11 @@ strategy graph ``models/<task>/preliminary.yaml`` (DESIGN §5; thesis §4.2.1, �
 ``run()`` is pure (files in, one file out); the work is :func:`pbd.learning.deduce_with_report`.
 Demo ids are the file stems, as in :mod:`stages.segment`. The task file gives the constraint set
 (1 or 2), the hands, the scene (for recordings without a ``scene.yaml`` attachment) and the
-parameter overrides ``params.deduce`` (:class:`pbd.learning.DeduceParams`).
+parameter overrides ``params.deduce`` (:class:`pbd.learning.DeduceParams`). Learned convex
+hulls are outer approximations with few facets by default
+(``pbd.learning._deduce.HULL_FIT_OPTIONS``: ``max_vertices: 32, method: shift``); a task
+changes that with e.g. ``params: {deduce: {fit_options: {convex_hull: {max_vertices: 48}}}}``
+(``max_vertices: null`` learns the exact hulls; see :meth:`pbd.regions.ConvexHull.simplified`).
 
 A model file is never overwritten unless this stage wrote it (``provenance.stage: deduce``): a
 hand-edited model survives re-runs (DESIGN §4.3); the stage then fails with "refusing to

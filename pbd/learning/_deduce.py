@@ -204,7 +204,9 @@ class DeduceParams:
     kinds : mapping of str to tuple of str
         Region kinds per constraint type (default :data:`DEFAULT_KINDS`).
     fit_options : mapping
-        Per-kind options for :func:`pbd.regions.fit_best`.
+        Per-kind options for :func:`pbd.regions.fit_best`. ``convex_hull`` gets
+        :data:`HULL_FIT_OPTIONS` under the given keys (``max_vertices: null`` keeps the exact
+        hulls).
     """
 
     delta_contact: float = DELTA_CONTACT
@@ -254,6 +256,9 @@ class DeduceParams:
         for name in ("contact_support", "force_support"):
             if not 0 <= getattr(self, name) <= 1:
                 raise PbdError(f"deduce: {name} must lie in [0, 1], got {getattr(self, name)!r}")
+        fo = {k: dict(v) for k, v in dict(self.fit_options).items()}
+        fo["convex_hull"] = {**HULL_FIT_OPTIONS, **fo.get("convex_hull", {})}
+        object.__setattr__(self, "fit_options", fo)
 
     @classmethod
     def from_mapping(cls, d: Mapping[str, Any] | None) -> DeduceParams:
@@ -421,6 +426,19 @@ def _constraint_id(owner: str, t: _Template) -> str:
 
 _CONVEX_KINDS = frozenset({"hypercube", "box", "convex_hull"})
 
+#: Default :meth:`pbd.regions.ConvexHull.fit` options of the deduction: the outer
+#: approximation :meth:`pbd.regions.ConvexHull.simplified` with the facet planes of a
+#: 32-vertex subset hull moved out to support all vertices (``method="shift"``). Learned hulls
+#: of long arcs have up to ~1 600 vertices (3 200 facets). On pour-in's 1 343 hulls this cuts
+#: the facets 2.9x (the largest arc set's 18 472 to 3 988) and the model 2.6x, for a volume
+#: growth of 0.35 % median, 3.1 % p90, 8.9 % max. The same 32 vertices dilated
+#: (``method="dilate"``) have fewer facets (2 986) but grow more (5.3 % p90, 17 % max) and
+#: check slower (the dilation puts values inside the exact hull into the margin band, where
+#: exact distances are needed): 0.65x the exact hulls' time to check one configuration against
+#: that arc set, against 0.42x. An absolute ``tol`` is not the default: it grows small hulls
+#: (contact directions) by up to 10x. ``benchmarks/hull_simplify.py``.
+HULL_FIT_OPTIONS: Mapping[str, Any] = {"max_vertices": 32, "tol": None, "method": "shift"}
+
 
 def _reduce_points(points: NDArray[np.float64]) -> NDArray[np.float64]:
     """The extreme points of ``points`` (all of them if Qhull cannot build a hull).
@@ -463,8 +481,11 @@ def _fit_region(
 
     Convex kinds go first, on the hull vertices. With ``convex_hull`` in the bag a box or
     hypercube can never have less area (the hull is the least-area convex set holding the
-    points), so they are not fitted. The sector kinds (cylinder, sphere, cone) are local
-    searches costing ~1 s each at full effort: each is first fitted with
+    points), so they are not fitted; the hull compared is the one ``options`` make (by default
+    the outer approximation of :data:`HULL_FIT_OPTIONS`, a little larger than the exact hull,
+    which a box beats only where it is within that growth of the exact hull). The sector
+    kinds (cylinder, sphere, cone) are local searches costing ~1 s each at full effort: each
+    is first fitted with
     :data:`SCREEN_OPTIONS` (~0.05 s), and the best screened one is refitted with
     :data:`REFINE_OPTIONS` (updated by ``options``) when its area is within
     :data:`REFINE_RATIO` of the best convex area. On pour-in value sets every sector

@@ -8,7 +8,7 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.spatial import ConvexHull as _QHull
-from scipy.spatial import Delaunay, QhullError
+from scipy.spatial import Delaunay, HalfspaceIntersection, QhullError
 
 from pbd._errors import ValidationError
 from pbd.regions._base import Region
@@ -113,6 +113,51 @@ def _simplex_sample(
     j = rng.choice(len(S), size=n, p=p)
     w = rng.dirichlet(np.ones(V.shape[1] + 1), size=n)
     return np.einsum("nj,njk->nk", w, S[j])
+
+
+def _greedy_vertices(
+    V: NDArray, U: NDArray, mu: NDArray, max_vertices: int | None, tol: float | None
+) -> tuple[list[int], float]:
+    """Rows of ``V`` ``(m, k)`` (hull vertices, affine rank 2 or 3 with basis ``U`` ``(k, r)``
+    about ``mu``) chosen by farthest-point insertion, and the largest distance ``delta`` of
+    ``V`` to their hull (see :meth:`ConvexHull.simplified`).
+
+    Lazy greedy: the hull only grows, so a vertex's distance only shrinks and its last value is
+    an upper bound. Each round measures the vertices in decreasing order of their bounds, in
+    doubling batches, until the farthest one measured is at least the largest bound left; a
+    vertex found inside is dropped for good.
+    """
+    a = (V - mu) @ U[:, 0]
+    sel = [int(np.argmin(a)), int(np.argmax(a))]
+    out = np.setdiff1d(np.arange(V.shape[0]), sel)
+    ub = np.full(out.size, np.inf)
+    bound = V.shape[0] if max_vertices is None else max_vertices
+    stop = 0.0 if tol is None else tol
+    delta = 0.0
+    while out.size:
+        # margin 1 only admits a degenerate subset (segment, triangle); distances ignore it
+        core = ConvexHull(V[sel], 1.0)
+        order = np.argsort(-ub, kind="stable")
+        best, at, i0, step = -1.0, -1, 0, 32
+        while i0 < order.size:
+            idx = order[i0 : i0 + step]
+            d = core._core_distance(V[out[idx]])
+            ub[idx] = d
+            j = int(np.argmax(d))
+            if d[j] > best:
+                best, at = float(d[j]), int(idx[j])
+            i0, step = i0 + step, 2 * step
+            if i0 < order.size and best >= ub[order[i0]]:
+                break
+        delta = max(best, 0.0)
+        if delta <= stop or len(sel) >= bound:
+            break
+        sel.append(int(out[at]))
+        keep = ub > 0
+        keep[at] = False
+        out, ub = out[keep], ub[keep]
+        delta = 0.0
+    return sorted(sel), delta
 
 
 class ConvexHull(Region):
@@ -410,16 +455,122 @@ class ConvexHull(Region):
         return np.vstack(out)[:n]
 
     @classmethod
-    def fit(cls, points: ArrayLike, *, margin: float | None = None, **opts: Any) -> ConvexHull:
+    def fit(
+        cls,
+        points: ArrayLike,
+        *,
+        margin: float | None = None,
+        max_vertices: int | None = None,
+        tol: float | None = None,
+        method: str = "dilate",
+        **opts: Any,
+    ) -> ConvexHull:
         """Convex hull of ``points`` ``(n, k)`` (Qhull): the least-area convex set holding them.
 
         ``margin`` defaults to a relative 1e-9 of the coordinates, so rounding cannot put a
-        training point outside and coplanar data give a valid (thin) region.
+        training point outside and coplanar data give a valid (thin) region. With
+        ``max_vertices`` or ``tol`` the hull is replaced by its outer approximation
+        :meth:`simplified` (``method``; fewer facets, a slightly larger region). None by
+        default here; the deduce stage sets its own default.
         """
         P = check_points(points)
         if margin is None:
             margin = fit_tol(P)
-        return cls(P, margin)
+        hull = cls(P, margin)
+        if max_vertices is None and tol is None:
+            return hull
+        return hull.simplified(max_vertices=max_vertices, tol=tol, method=method)
+
+    def simplified(
+        self, max_vertices: int | None = None, tol: float | None = None, method: str = "dilate"
+    ) -> ConvexHull:
+        """Vertex-bounded outer approximation from a subset ``V'`` of the vertices ``V``.
+
+        Greedy farthest-point insertion picks ``V'``: start from the two extremes along the
+        first principal axis, then add the vertex farthest from the current ``conv(V')`` until
+        ``V'`` has ``max_vertices`` vertices or the largest distance ``delta`` of ``V`` to
+        ``conv(V')`` is ``<= tol`` (units of the points), whichever comes first. Then
+
+        - ``method="dilate"``: ``conv(V')`` dilated by ``margin + delta`` (Eq. 3.40–3.42 with a
+          larger margin). ``delta`` bounds the distance of every point the hull holds (the
+          distance to a convex set is convex), so the result holds this region. At most
+          ``max_vertices`` vertices, ``2 v - 4`` facets in R^3.
+        - ``method="shift"``: every facet plane of ``conv(V')`` moved out to support ``V``
+          (``n . x <= max_V n . v``, a shift of at most ``delta``), the planes intersected
+          (Qhull), dilated by ``margin``. Holds ``conv(V)`` exactly, so values inside the
+          exact hull stay off the margin band (no exact distances when checked) and the volume
+          grows less, but the polytope has up to twice as many vertices as ``V'`` (at most
+          ``2 max_vertices - 4`` planes). Falls back to ``"dilate"`` where the intersection
+          fails or gains nothing.
+
+        Any rounding that leaves a vertex of ``V`` outside the result is added to its margin.
+        The check cost of a region group falls with the facets (``benchmarks/hull_simplify.py``).
+
+        Parameters
+        ----------
+        max_vertices : int, optional
+            Upper bound of ``len(V')`` (>= 2); None: no bound.
+        tol : float, optional
+            Stop once ``delta <= tol`` (>= 0); None: only ``max_vertices`` stops.
+        method : {"dilate", "shift"}
+
+        Returns
+        -------
+        ConvexHull
+            ``self`` unchanged when both are None, when nothing is dropped, or for affine rank
+            ``>= 4`` (where :meth:`distance` is only a lower bound, so ``delta`` would not be
+            safe) or ``<= 1`` (at most two vertices).
+        """
+        if max_vertices is not None:
+            if isinstance(max_vertices, bool) or int(max_vertices) != max_vertices:
+                raise ValueError(f"max_vertices must be an integer, got {max_vertices!r}")
+            max_vertices = int(max_vertices)
+            if max_vertices < 2:
+                raise ValueError(f"max_vertices must be >= 2, got {max_vertices}")
+        if tol is not None:
+            tol = float(tol)
+            if not tol >= 0:
+                raise ValueError(f"tol must be >= 0, got {tol}")
+        if method not in ("dilate", "shift"):
+            raise ValueError(f"method must be 'dilate' or 'shift', got {method!r}")
+        V = self.points
+        if (max_vertices is None and tol is None) or not 2 <= self.rank <= 3:
+            return self
+        if max_vertices is not None and V.shape[0] <= max_vertices and tol is None:
+            return self
+        sel = _greedy_vertices(V, self._U, self._mu, max_vertices, tol)[0]
+        if len(sel) == V.shape[0]:
+            return self
+        if method == "shift":
+            out = self._shifted(sel)
+            if out is not None:
+                return out
+        # delta measured on the hull as built (its rank and facets), over every vertex; the
+        # distances are exact up to rounding, which the relative 1e-9 covers
+        core = ConvexHull(V[sel], 1.0)
+        delta = float(core._core_distance(V).max())
+        return ConvexHull(core.points, self.margin + delta * (1 + 1e-9))
+
+    def _shifted(self, sel: list[int]) -> ConvexHull | None:
+        """The support-shifted facets of ``conv(V[sel])`` intersected (``method="shift"`` of
+        :meth:`simplified`), in the hull's affine subspace; None where that fails or has no
+        fewer facets than this hull."""
+        A = (self.points - self._mu) @ self._U  # (m, r) subspace coordinates
+        try:
+            h = _QHull(A[sel])
+            N = np.unique(np.round(h.equations[:, :-1], 12), axis=0)  # coplanar triangles merged
+            N /= np.linalg.norm(N, axis=1, keepdims=True)
+            b = (A @ N.T).max(axis=0)  # support of every vertex of V
+            W = HalfspaceIntersection(np.c_[N, -b], A.mean(axis=0)).intersections
+            out = ConvexHull(self._mu + W @ self._U.T, self.margin)
+        except (QhullError, ValueError):
+            return None
+        if out.rank != self.rank or out._eq.shape[0] >= self._eq.shape[0]:
+            return None
+        miss = float(out._core_distance(self.points).max())  # rounding of the intersections
+        if miss > 1e-9 * self._scale:
+            return None
+        return out.enlarge(miss * (1 + 1e-9)) if miss > 0 else out
 
     def enlarge(self, eps: float) -> ConvexHull:
         """The same hull with ``margin + eps``: exactly the union of eps-balls (Minkowski sum)."""
