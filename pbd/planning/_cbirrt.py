@@ -127,9 +127,12 @@ class CBiRRT:
     smoothing_iterations : int
         Shortcut attempts (0 disables smoothing).
     smoothing_time : float, optional
-        Seconds smoothing may take at most, at least as long as the search took (a planner
-        with a time limit spends it on finding paths, not on polishing one; None: until the
-        time limit).
+        Seconds smoothing may take at most. Within that it gets as long as the search took, but
+        at least ``smoothing_min`` (a planner with a time limit spends it on finding paths, not
+        on polishing one: on the learned pour-in model smoothing after one-iteration searches
+        took a third of each segment); None: until the time limit.
+    smoothing_min : float
+        Least smoothing time, s (a fast search's path still gets its obvious shortcuts).
     sample : callable ``rng -> (d,)``, optional
         Random configuration (default uniform in the bounds).
     distance : callable ``(Q (n, d), q) -> (n,)``, optional
@@ -154,6 +157,7 @@ class CBiRRT:
         max_extend_steps: int = 20,
         smoothing_iterations: int = 50,
         smoothing_time: float | None = 1.0,
+        smoothing_min: float = 0.25,
         sample: Callable[[np.random.Generator], Vector] | None = None,
         distance: Callable[[NDArray[np.float64], Vector], NDArray[np.float64]] | None = None,
         step: ExtendFn | None = None,
@@ -165,6 +169,7 @@ class CBiRRT:
         self.max_extend_steps = int(max_extend_steps)
         self.smoothing_iterations = int(smoothing_iterations)
         self.smoothing_time = None if smoothing_time is None else float(smoothing_time)
+        self.smoothing_min = float(smoothing_min)
         self._sample = sample
         self._distance = distance
         self._step = step
@@ -282,7 +287,8 @@ class CBiRRT:
                 deadline = t0 + time_limit
                 if self.smoothing_time is not None:
                     now = time.perf_counter()
-                    deadline = min(deadline, now + max(self.smoothing_time, now - t0))
+                    budget = min(self.smoothing_time, max(self.smoothing_min, now - t0))
+                    deadline = min(deadline, now + budget)
                 path = self.smooth(raw, rng, deadline=deadline)
                 dense = densify(p, path)
                 if dense is None and (path.shape != raw.shape or not np.array_equal(path, raw)):
