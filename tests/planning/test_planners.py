@@ -135,3 +135,30 @@ def test_densify_rejects_paths_through_obstacles():
     b = np.array([0.7, 0.0, 0.3])
     a, b = a / np.linalg.norm(a), b / np.linalg.norm(b)
     assert densify(problem, np.stack([a, b])) is None
+
+
+def test_cbirrt_searches_on_when_a_connection_fails_densification():
+    # 2-D, no constraints: a 4 mm wall at x = 0 for |y| < 0.5, thinner than the coarse motion
+    # check (0.05) but not the path resolution (0.002). The straight connection jumps the wall
+    # in the search and fails densification; the planner must find the way round.
+    def free(x):
+        return not (abs(x[0]) < 0.002 and abs(x[1]) < 0.5)
+
+    problem = ConstrainedProblem(
+        lower=[-1.0, -1.0],
+        upper=[1.0, 1.0],
+        start=[-0.6, 0.0],
+        goals=[[0.6, 0.0]],
+        function=lambda x: np.zeros(0),
+        jacobian=lambda x: np.zeros((0, 2)),
+        collision_free=free,
+        resolution=0.002,
+    )
+    res = CBiRRT(problem, epsilon=0.1, smoothing_iterations=0).solve(20.0, rng=0)
+    assert res.success, res.reason
+    P = res.path
+    assert all(free(x) for x in P)
+    assert np.linalg.norm(np.diff(P, axis=0), axis=1).max() <= 0.002 + 1e-12
+    # Round the wall's end, not through it.
+    crossing = np.flatnonzero(np.diff(np.sign(P[:, 0])) != 0)
+    assert crossing.size and np.all(np.abs(P[crossing, 1]) >= 0.5 - 0.01)
