@@ -144,6 +144,10 @@ def sampling_pairs(constraints: Sequence[Constraint]) -> dict[str, list[Sampling
     return {f: [SamplingPair(f, p, r) for p in pos[f] for r in rot[f]] for f in pos if f in rot}
 
 
+#: Joint-space spreads (rad) of the local IK seeds of :meth:`GoalSampler._other_branch`.
+_BRANCH_SIGMAS = (0.3, 0.6, 1.0)
+
+
 class GoalSampler:
     """Sample goal configurations of a node (§3.4.2).
 
@@ -181,7 +185,8 @@ class GoalSampler:
         fixed-reference constraints is used (1: the plain §3.4.2 sample).
     branch_tries : int
         IK tries on other arm branches for a configuration that obeys the constraints but
-        collides (:meth:`_other_branch`; 0: none).
+        collides (:meth:`_other_branch`; 0: none): alternately seeded near the sampling's start
+        configuration and uniformly.
     """
 
     def __init__(
@@ -201,7 +206,7 @@ class GoalSampler:
         margin: float = 1e-3,
         rgd_iter: int = 20,
         candidates: int = 128,
-        branch_tries: int = 4,
+        branch_tries: int = 8,
     ):
         self.node = node
         self.arcs = tuple(arcs)
@@ -430,14 +435,23 @@ class GoalSampler:
             return None
         T = self.resolver.poses(list(self.tips), q[None])[0]
         root = invert_transform(self.resolver.T_w_root)
-        for _ in range(self.branch_tries):
+        base = self._q_seed if self._q_seed is not None else q
+        for i in range(self.branch_tries):
             x = q.copy()
             for k, (chain, tip) in enumerate(zip(self.chains, self.tips, strict=True)):
                 if k in self._held:
                     continue
                 cols = self._chain_cols[k]
                 seed = x.copy()
-                seed[cols] = rng.uniform(self.lower[cols], self.upper[cols])
+                lo, hi = self.lower[cols], self.upper[cols]
+                if i % 2 == 0:
+                    # Near the collision-free configuration sampling started from: uniform
+                    # seeds alone mostly land on branches with the elbow in the torso (learned
+                    # pour-in, nodes n5-n6: every goal that held the constraints collided so).
+                    sigma = _BRANCH_SIGMAS[(i // 2) % len(_BRANCH_SIGMAS)]
+                    seed[cols] = np.clip(base[cols] + rng.normal(0.0, sigma, cols.size), lo, hi)
+                else:
+                    seed[cols] = rng.uniform(lo, hi)
                 res = self.kin.ik(
                     chain, tip, root @ T[k], q_seed=seed, rng=int(rng.integers(2**31)), restarts=0
                 )
