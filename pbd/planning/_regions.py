@@ -362,9 +362,11 @@ class GenericGroup(RegionGroup):
 #: Budget of (hull, value, facet) plane values per chunk of values in :class:`HullGroup`.
 _HULL_CHUNK = 400_000
 #: Up to this many values the fast hulls are evaluated together; for more, the rows of the exact
-#: part (values x visible facets) outgrow the hulls' own BLAS path (measured on the learned
-#: grasp model: n = 64 was 2-9x slower vectorised), so each hull is called on its own.
-_HULL_VECTOR_MAX = 8
+#: part (values x visible facets) outgrow the hulls' own BLAS path, so each hull is called on its
+#: own. Measured on the 80 hulls of the learned pour-in node n6 (simplified hulls, values 3 cm
+#: around them): n = 16 8.3 ms together vs 10.7 ms per hull, n = 32 31.7 vs 11.4 ms. 16 is the
+#: RGD batch of the projection.
+_HULL_VECTOR_MAX = 16
 
 
 class HullGroup(RegionGroup):
