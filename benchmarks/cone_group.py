@@ -13,30 +13,20 @@ from __future__ import annotations
 import argparse
 import math
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _csvout import write_csv  # noqa: E402
+from _groupbench import COMPARE_FIELDS, compare_rows  # noqa: E402
 
 from pbd.graph import load_graph  # noqa: E402
-from pbd.planning._regions import ConeGroup, GenericGroup  # noqa: E402
+from pbd.planning._regions import ConeGroup  # noqa: E402
 from pbd.regions import Cone  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
-FIELDS = ["case", "m", "n", "op", "loop_us", "group_us", "speedup"]
-
-
-def _median_us(f, V, calls: int) -> float:
-    f(V)
-    ts = []
-    for _ in range(calls):
-        t = time.perf_counter()
-        f(V)
-        ts.append(time.perf_counter() - t)
-    return float(np.median(ts) * 1e6)
+FIELDS = ["case", "m", *COMPARE_FIELDS]
 
 
 def _cones(m: int, rng: np.random.Generator) -> list[Cone]:
@@ -61,18 +51,7 @@ def _cones(m: int, rng: np.random.Generator) -> list[Cone]:
 def _rows(case, cones, n, rng, calls, ops):
     S = np.stack([c.sample(n, rng) for c in cones], axis=1)
     V = S + rng.normal(size=S.shape) * 0.05
-    a, b = GenericGroup(cones), ConeGroup(cones)
-    for op in ops:
-        g, h = _median_us(getattr(a, op), V, calls), _median_us(getattr(b, op), V, calls)
-        yield {
-            "case": case,
-            "m": len(cones),
-            "n": n,
-            "op": op,
-            "loop_us": round(g, 1),
-            "group_us": round(h, 1),
-            "speedup": round(g / h, 2),
-        }
+    yield from compare_rows(cones, ConeGroup, V, calls, ops, case=case, m=len(cones))
 
 
 def main() -> None:

@@ -11,30 +11,20 @@ from __future__ import annotations
 
 import argparse
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _csvout import write_csv  # noqa: E402
+from _groupbench import COMPARE_FIELDS, compare_rows  # noqa: E402
 
 from pbd.graph import load_graph  # noqa: E402
-from pbd.planning._regions import GenericGroup, HullGroup  # noqa: E402
+from pbd.planning._regions import HullGroup  # noqa: E402
 from pbd.regions import ConvexHull  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
-FIELDS = ["case", "m", "vertices", "n", "op", "generic_us", "hull_us", "speedup"]
-
-
-def _median_us(f, V, calls: int) -> float:
-    f(V)
-    ts = []
-    for _ in range(calls):
-        t = time.perf_counter()
-        f(V)
-        ts.append(time.perf_counter() - t)
-    return float(np.median(ts) * 1e6)
+FIELDS = ["case", "m", "vertices", *COMPARE_FIELDS]
 
 
 def _values(hulls, n, rng):
@@ -44,19 +34,9 @@ def _values(hulls, n, rng):
 
 def _rows(case, hulls, n, rng, calls, ops, vertices):
     V = _values(hulls, n, rng)
-    a, b = GenericGroup(hulls), HullGroup(hulls)
-    for op in ops:
-        g, h = _median_us(getattr(a, op), V, calls), _median_us(getattr(b, op), V, calls)
-        yield {
-            "case": case,
-            "m": len(hulls),
-            "vertices": vertices,
-            "n": n,
-            "op": op,
-            "generic_us": round(g, 1),
-            "hull_us": round(h, 1),
-            "speedup": round(g / h, 2),
-        }
+    yield from compare_rows(
+        hulls, HullGroup, V, calls, ops, case=case, m=len(hulls), vertices=vertices
+    )
 
 
 def main() -> None:
