@@ -10,15 +10,20 @@ from pbd.planning._robot_plan import FLOOR, SceneCollision
 from pbd.world import load_robot, load_scene, scene_path
 
 
-@pytest.fixture(scope="module")
-def grasp_setup():
+def _setup(scene_name, grasps=()):
     robot = load_robot("adero")
-    scene = load_scene(scene_path("grasp_pringles_teach")).sample(np.random.default_rng(0))
+    scene = load_scene(scene_path(scene_name)).sample(np.random.default_rng(0))
     resolver = FrameResolver(
         robot.kinematics(), scene.frame_tree(), T_w_root=scene.robot.T_world_base
     )
-    coll = SceneCollision(robot, scene, resolver)
-    return robot, resolver, coll, coll.checker(PlanContext(resolver, {}, {}))
+    coll = SceneCollision(robot, scene, resolver, grasps)
+    return robot, scene, resolver, coll, coll.checker(PlanContext(resolver, {}, {}))
+
+
+@pytest.fixture(scope="module")
+def grasp_setup():
+    robot, _, resolver, coll, free = _setup("grasp_pringles_teach")
+    return robot, resolver, coll, free
 
 
 def _arm(robot, side):
@@ -67,11 +72,6 @@ def crate_setup():
     from pbd.planning._mapping import GraspEvent
     from pbd.regions import Hypercube
 
-    robot = load_robot("adero")
-    scene = load_scene(scene_path("bottle_in_crate")).sample(np.random.default_rng(0))
-    resolver = FrameResolver(
-        robot.kinematics(), scene.frame_tree(), T_w_root=scene.robot.T_world_base
-    )
     quality = GraspQualityConstraint(
         id="n2.grasp_quality.bottle.right",
         frames=("bottle",),
@@ -79,8 +79,8 @@ def crate_setup():
         hand="right",
     )
     grasp = GraspEvent("bottle", "right", "right/palm", "n2", "n5", quality)
-    coll = SceneCollision(robot, scene, resolver, [grasp])
-    q = free_start(robot, robot.home.copy(), coll.checker(PlanContext(resolver, {}, {})), seed=0)
+    robot, scene, resolver, coll, free = _setup("bottle_in_crate", [grasp])
+    q = free_start(robot, robot.home.copy(), free, seed=0)
     return robot, scene, resolver, coll, q
 
 

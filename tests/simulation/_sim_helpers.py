@@ -94,27 +94,13 @@ def pick_plan(robot: Robot, scene: Scene, height: float = 0.26) -> Plan:
     """Home -> above the cylinder -> grasp pose (attach) -> lift 15 cm, object attached from
     t = 3 s to the end; the TCP grasps ``height`` m above the object frame, so the hand stays
     clear of the 18 cm cylinder (the grasp is a fixed joint)."""
-    kin = robot.kinematics()
     T_w_o = scene.object_poses()["cylinder"]
     grasp = T_w_o[:3, 3] + [0.0, 0.0, height]
     q_pre = ik_down(robot, scene, grasp + [0.0, 0.0, 0.10], robot.home)
     q_g = ik_down(robot, scene, grasp, q_pre)
     q_l = ik_down(robot, scene, grasp + [0.0, 0.0, 0.15], q_g)
     Q = np.stack([robot.home, q_pre, q_g, q_l])
-    times = np.array([0.0, 2.0, 3.0, 4.5])
-    tcp = kin.batch_fk(Q, ["right/tcp"], T_w_root=scene.robot.T_world_base)["right/tcp"]
-    T_tcp_o = invert_transform(tcp[2]) @ T_w_o
-    objects = static_objects(scene, 4)
-    objects["cylinder"][3] = tcp[3] @ T_tcp_o
-    return Plan(
-        times,
-        robot.joint_names,
-        Q,
-        objects,
-        attachments=(Attachment("cylinder", "right/tcp", 3.0, 4.5),),
-        metadata=metadata(),
-        T_world_base=scene.robot.T_world_base,
-    )
+    return _carry(robot, scene, Q, np.array([0.0, 2.0, 3.0, 4.5]), 2)
 
 
 def through_table_plan(robot: Robot, scene: Scene) -> Plan:
@@ -135,7 +121,6 @@ def closed_grasp_plan(robot: Robot, scene: Scene, height: float = 0.12) -> Plan:
     """The hand closed around the object (fingers flexed into it), attached from t = 0; hold
     0.2 s (within the replay's grasp window, in which the object may still touch the table),
     then lift 15 cm in 1.5 s. The start configuration interpenetrates the object."""
-    kin = robot.kinematics()
     T_w_o = scene.object_poses()["cylinder"]
     grasp = T_w_o[:3, 3] + [0.0, 0.0, height]
     q_g = ik_down(robot, scene, grasp, robot.home)
@@ -145,17 +130,23 @@ def closed_grasp_plan(robot: Robot, scene: Scene, height: float = 0.12) -> Plan:
             closed = 0.8 if "proximal" in name else 0.6
             q_g[robot.joint_index(name)] = q_l[robot.joint_index(name)] = closed
     Q = np.stack([q_g, q_g, q_l])
-    times = np.array([0.0, 0.2, 1.7])
+    return _carry(robot, scene, Q, np.array([0.0, 0.2, 1.7]), 0)
+
+
+def _carry(robot: Robot, scene: Scene, Q, times, grasp: int) -> Plan:
+    """Plan along ``Q`` at ``times`` with ``cylinder`` attached to the TCP from sample
+    ``grasp`` to the end (carried to the last sample)."""
+    kin = robot.kinematics()
+    T_w_o = scene.object_poses()["cylinder"]
     tcp = kin.batch_fk(Q, ["right/tcp"], T_w_root=scene.robot.T_world_base)["right/tcp"]
-    T_tcp_o = invert_transform(tcp[0]) @ T_w_o
-    objects = static_objects(scene, 3)
-    objects["cylinder"][2] = tcp[2] @ T_tcp_o
+    objects = static_objects(scene, len(times))
+    objects["cylinder"][-1] = tcp[-1] @ invert_transform(tcp[grasp]) @ T_w_o
     return Plan(
         times,
         robot.joint_names,
         Q,
         objects,
-        attachments=(Attachment("cylinder", "right/tcp", 0.0, 1.7),),
+        attachments=(Attachment("cylinder", "right/tcp", float(times[grasp]), float(times[-1])),),
         metadata=metadata(),
         T_world_base=scene.robot.T_world_base,
     )
