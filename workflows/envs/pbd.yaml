@@ -24,6 +24,7 @@ dependencies:
       - mcap-ros2-support==0.6.0
       - zstandard==0.26.0
       - scikit-learn==1.9.1
+      - threadpoolctl==3.8.0
       - gmr==2.0.3
       - pandas==3.1.2
       - matplotlib==3.11.2
