@@ -100,6 +100,11 @@ class SceneCollision:
         it along) a support is contact; deeper is passing through (a bottle through a crate
         wall). Default: the 5 mm contact threshold of §4.1.2. Contacts between instances that
         are not carried are the scene's own (objects resting on each other) and never count.
+    clearance : float
+        How close robot links may come to an object the robot will grasp while the hand may
+        not touch it (and to its other links always), m. Physics tracking puts the arm a few
+        millimetres off the plan: with zero clearance 4 of 100 learned pringles grasps grazed
+        the object in the replay (0.1-3.7 mm).
     """
 
     def __init__(
@@ -110,6 +115,7 @@ class SceneCollision:
         grasps: Sequence[GraspEvent] = (),
         support_margin: float = 0.005,
         contact_depth: float = 0.005,
+        clearance: float = 0.002,
     ):
         self.robot = robot
         self.contact_depth = float(contact_depth)
@@ -152,6 +158,8 @@ class SceneCollision:
         # pairs of resting instances stay allowed.
         self.carried = sorted({g.object for g in grasps if g.object in self.world})
         self.world.disallow([(c, o) for c in self.carried for o in self.instances if o != c])
+        self.clearance = float(clearance)
+        self._clear_pairs = [(ln, c) for c in self.carried for ln in self.links]
         self.world.allow(allowed)
         self.frame_links = {f.name: (f.link, f.T_link_frame) for f in robot.frames.values()}
         self._ctx: PlanContext | None = None
@@ -237,11 +245,26 @@ class SceneCollision:
             self._configure(ctx)
             P = self.resolver.poses(self.links, np.asarray(q, dtype=np.float64)[None])[0]
             self.world.set_poses({n: P[k] for k, n in enumerate(self.links)})
-            if not self.world.in_collision():
-                return True
-            return not self._unexpected(self.world.colliding_pairs(), ctx.attachments)
+            if self.world.in_collision() and self._unexpected(
+                self.world.colliding_pairs(), ctx.attachments
+            ):
+                return False
+            return self._clear(ctx.attachments)
 
         return free
+
+    def _clear(self, attached: Collection[str]) -> bool:
+        """Whether every robot link keeps :attr:`clearance` from the objects to be grasped
+        (exempt: pairs allowed at the moment, such as a hand touching its object, and objects
+        already attached, which move with the hand)."""
+        if self.clearance <= 0 or not self._clear_pairs:
+            return True
+        for a, b in self.world.candidate_pairs(self._clear_pairs, margin=2 * self.clearance):
+            if a in attached or b in attached:
+                continue
+            if self.world.distance(a, b).distance < self.clearance:
+                return False
+        return True
 
 
 def free_start(

@@ -109,3 +109,27 @@ def test_resting_objects_touching_each_other_are_not_collisions(crate_setup):
     free = coll.checker(PlanContext(resolver, {}, {"bottle": T_b}))
     assert free(q)
     assert coll.world.distance("bottle", "crate").distance < -coll.contact_depth
+
+
+def test_robot_links_keep_clearance_from_an_object_to_be_grasped(crate_setup):
+    robot, scene, resolver, coll, q = crate_setup
+    T_palm = resolver.poses(["right/palm"], q[None])[0, 0]
+    free = coll.checker(PlanContext(resolver, {}, {}))
+    assert free(q)
+    link = "right_iiwa_link_4"
+    T_link = resolver.poses([link], q[None])[0, 0]
+    # Put the (not yet grasped) bottle next to link 4 at a few gaps: below the 2 mm clearance
+    # the configuration is rejected, beyond it accepted.
+    for gap, ok in ((0.0005, False), (0.0015, False), (0.004, True), (0.02, True)):
+        lo, hi = -0.5, 0.5
+        T_b = T_link.copy()
+        # Slide the bottle along the palm's x axis until its distance to the link is ``gap``.
+        for _ in range(60):
+            mid = 0.5 * (lo + hi)
+            T_b[:3, 3] = T_link[:3, 3] + T_palm[:3, 0] * mid
+            coll.world.set_poses({"bottle": T_b})
+            d = coll.world.distance(link, "bottle").distance
+            lo, hi = (mid, hi) if d < gap else (lo, mid)
+        ctx = PlanContext(resolver, {}, {"bottle": T_b})
+        check = coll.checker(ctx)
+        assert check(q) == ok, (gap, coll.world.distance(link, "bottle").distance)
