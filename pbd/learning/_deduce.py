@@ -129,7 +129,7 @@ from pbd.learning._deduce_state import (
 )
 from pbd.learning._grasp_classifier import GRASP_PROTOTYPES
 from pbd.learning._labels import DELTA_CONTACT, HandObservation, SegmentLabel, vote_label
-from pbd.regions import Hypercube, Region, fit_best
+from pbd.regions import ConvexHull, Hypercube, Region, fit_best
 from pbd.regions import from_dict as region_from_dict
 from pbd.spatial import pose_from_transform
 from pbd.world import WORLD
@@ -258,6 +258,7 @@ class DeduceParams:
                 raise PbdError(f"deduce: {name} must lie in [0, 1], got {getattr(self, name)!r}")
         fo = {k: dict(v) for k, v in dict(self.fit_options).items()}
         fo["convex_hull"] = {**HULL_FIT_OPTIONS, **fo.get("convex_hull", {})}
+        _check_hull_options(fo["convex_hull"])
         object.__setattr__(self, "fit_options", fo)
 
     @classmethod
@@ -438,6 +439,28 @@ _CONVEX_KINDS = frozenset({"hypercube", "box", "convex_hull"})
 #: that arc set, against 0.42x. An absolute ``tol`` is not the default: it grows small hulls
 #: (contact directions) by up to 10x. ``benchmarks/hull_simplify.py``.
 HULL_FIT_OPTIONS: Mapping[str, Any] = {"max_vertices": 32, "tol": None, "method": "shift"}
+
+
+_HULL_OPTION_KEYS = frozenset({"margin", "max_vertices", "tol", "method"})
+# A tetrahedron with an interior point: a trial fit that runs every option's own checks.
+_TRIAL_POINTS = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1], [0.2, 0.2, 0.2]], float)
+
+
+def _check_hull_options(opts: Mapping[str, Any]) -> None:
+    """Refuse bad ``fit_options.convex_hull`` when the parameters are read, not minutes into
+    the deduction in a worker process."""
+    where = "params.deduce.fit_options.convex_hull"
+    bad = sorted(set(opts) - _HULL_OPTION_KEYS)
+    if bad:
+        raise PbdError(
+            f"unknown convex-hull option(s) {', '.join(bad)} "
+            f"(known: {', '.join(sorted(_HULL_OPTION_KEYS))})",
+            where=where,
+        )
+    try:
+        ConvexHull.fit(_TRIAL_POINTS, **opts)
+    except (TypeError, ValueError) as exc:
+        raise PbdError(f"bad convex-hull option: {exc}", where=where) from exc
 
 
 def _reduce_points(points: NDArray[np.float64]) -> NDArray[np.float64]:

@@ -108,3 +108,20 @@ def test_hull_with_a_margin_larger_than_itself_samples_inside():
     S = h.sample(500, rng)
     assert S.shape == (500, 3) and np.all(h.contains(S))
     assert np.linalg.norm(S, axis=1).max() > 0.005  # the margin ball is used, not just the hull
+
+
+@pytest.mark.parametrize(
+    "opts, match",
+    [
+        ({"max_vertices": -3}, "max_vertices"),
+        ({"method": "bogus"}, "method"),
+        ({"vertices": 10}, "unknown convex-hull option"),
+    ],
+)
+def test_bad_hull_options_are_refused_when_the_parameters_are_read(opts, match):
+    from pbd._errors import PbdError
+    from pbd.learning import DeduceParams
+
+    with pytest.raises(PbdError, match=match) as info:
+        DeduceParams.from_mapping({"fit_options": {"convex_hull": opts}})
+    assert "params.deduce.fit_options.convex_hull" in str(info.value)
