@@ -92,6 +92,7 @@ import re
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from concurrent.futures import Executor, ProcessPoolExecutor
 from dataclasses import asdict, dataclass, field, replace
+from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -438,7 +439,9 @@ _CONVEX_KINDS = frozenset({"hypercube", "box", "convex_hull"})
 #: exact distances are needed): 0.65x the exact hulls' time to check one configuration against
 #: that arc set, against 0.42x. An absolute ``tol`` is not the default: it grows small hulls
 #: (contact directions) by up to 10x. ``benchmarks/hull_simplify.py``.
-HULL_FIT_OPTIONS: Mapping[str, Any] = {"max_vertices": 32, "tol": None, "method": "shift"}
+HULL_FIT_OPTIONS: Mapping[str, Any] = MappingProxyType(
+    {"max_vertices": 32, "tol": None, "method": "shift"}
+)
 
 
 _HULL_OPTION_KEYS = frozenset({"margin", "max_vertices", "tol", "method"})
