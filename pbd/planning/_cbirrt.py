@@ -187,7 +187,7 @@ class CBiRRT:
         q = rng.uniform(self.problem.lower, self.problem.upper)
         if self.project_samples:
             # Targets on the manifold keep Extend from stalling where it curves away.
-            res = self.problem.do_project(q)
+            res = self.problem.do_project_sample(q)
             if res.success:
                 return res.q
         return q
@@ -255,6 +255,9 @@ class CBiRRT:
         t0 = time.perf_counter()
         if p.reseed is not None:
             p.reseed(int(rng.integers(2**63)))
+        # Smoothing runs against the clock: its own stream keeps the number of draws it makes
+        # from shifting every later draw of ``rng`` (the goals of the following nodes).
+        smooth_rng = np.random.default_rng(int(rng.integers(2**63)))
         if not p.valid(p.start):
             return PlannerResult(False, np.zeros((0, p.dim)), 0.0, "invalid_start", "cbirrt")
         goal_ok = [p.valid(g) for g in p.goals]
@@ -289,7 +292,7 @@ class CBiRRT:
                     now = time.perf_counter()
                     budget = min(self.smoothing_time, max(self.smoothing_min, now - t0))
                     deadline = min(deadline, now + budget)
-                path = self.smooth(raw, rng, deadline=deadline)
+                path = self.smooth(raw, smooth_rng, deadline=deadline)
                 dense = densify(p, path)
                 if dense is None and (path.shape != raw.shape or not np.array_equal(path, raw)):
                     # A shortcut that passed the coarse motion check failed at the fine

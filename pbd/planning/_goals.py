@@ -286,13 +286,11 @@ class GoalSampler:
 
         return sorted(chosen, key=moving)
 
-    def _body_pose(
-        self, pair: SamplingPair, q: NDArray[np.float64], rng: np.random.Generator
+    def _pose_candidates(
+        self, pair: SamplingPair, q: NDArray[np.float64], rng: np.random.Generator, k: int
     ) -> NDArray[np.float64]:
-        """A random world pose ``(4, 4)`` of the pair's body obeying both constraints (the
-        best of ``candidates`` for the body's other fixed-reference constraints)."""
+        """``k`` random world poses ``(k, 4, 4)`` of the pair's body obeying both constraints."""
         p, r = pair.position, pair.rotation
-        k = self.candidates
         T = np.repeat(np.eye(4)[None], k, axis=0)
         if r is None:
             P = self.resolver.poses([p.e2, p.e3], q[None])[0]
@@ -312,9 +310,65 @@ class GoalSampler:
             T[:, :3, 3] = P[0][:3, 3] + np.einsum("kij,kj->ki", T[:, :3, :3], v)
         else:
             T[:, :3, 3] = p.inverse(v, P[0][None], P[1][None])
-        if k == 1:
+        return T
+
+    def _body_pose(
+        self, pair: SamplingPair, q: NDArray[np.float64], rng: np.random.Generator
+    ) -> NDArray[np.float64]:
+        """A random world pose ``(4, 4)`` of the pair's body obeying both constraints (the
+        best of ``candidates`` for the body's other fixed-reference constraints)."""
+        T = self._pose_candidates(pair, q, rng, self.candidates)
+        if self.candidates == 1:
             return T[0]
         return T[int(np.argmin(self._pose_cost(pair.frame, T, q)))]
+
+    def pose_feasibility(
+        self,
+        q: ArrayLike,
+        rng: np.random.Generator,
+        references: Callable[[str], bool],
+        *,
+        candidates: int = 256,
+        pairs: int = 4,
+    ) -> int:
+        """How far the node's bodies are from a pose that obeys their fixed-reference
+        constraints, with the scene as it is at ``q`` (value checks only, no IK).
+
+        For every body group with a fixed-reference constraint on a frame for which
+        ``references(frame)`` holds (e.g. the frames of an object just put down), ``pairs``
+        random sampling pairs give ``candidates`` poses each (§3.4.2, step 2); the group's
+        score is the fewest fixed-reference constraints any of them violates. Returns the sum
+        over the groups: 0 when each group has a pose obeying all of them. A lookahead for the
+        goal before this node (:class:`~pbd.planning.GraphPlanner`): where an object is put
+        down decides whether the next node's hand regions relative to it and to the world
+        intersect at all. Sampling may miss a small intersection, so the score ranks goals
+        rather than proving infeasibility.
+
+        Parameters
+        ----------
+        q : array_like, shape (dof,)
+        rng : numpy.random.Generator
+        references : callable ``frame id -> bool``
+        candidates, pairs : int
+        """
+        q = np.asarray(q, dtype=np.float64)
+        total = 0
+        for members in self._groups.values():
+            cs = [c for m in members for c in self._filters.get(m, [])]
+            if not any(references(f) for c in cs for f in c.frames[1:]):
+                continue
+            options = [p for m in members for p in self.pairs[m]]
+            if not options:
+                continue
+            best = len(cs)
+            for j in rng.choice(len(options), size=min(pairs, len(options)), replace=False):
+                pair = options[int(j)]
+                T = self._pose_candidates(pair, q, rng, candidates)
+                best = min(best, int(np.floor(self._pose_cost(pair.frame, T, q).min())))
+                if best == 0:
+                    break
+            total += best
+        return total
 
     def _pose_cost(
         self, body: str, T: NDArray[np.float64], q: NDArray[np.float64]

@@ -40,6 +40,15 @@ reached there, rigidly to a robot frame for the following segments) and placed a
 resolution depend on the goals chosen earlier, so each level gets its own resolver (a
 :class:`PlanContext`) built from the configurations reached before it; constraints on start
 frames of nodes not reached yet are left out at that level.
+
+Lookahead at placements (an addition to §3.2.3 for preliminary models): where an object is put
+down fixes the references of the next node's hand constraints relative to it. A preliminary
+model constrains the next hand pose relative to that object *and* to the world and the other
+objects (irrelevant constraints, §4.4), so most placements inside the placing node's regions
+leave the next node without a goal, and backtracking to find a placement that does costs a
+goal-sampling round per try. The goals of a placing node are therefore scored first by whether
+the next node's hand regions with fixed references intersect after them
+(:meth:`~pbd.planning.GoalSampler.pose_feasibility`, value checks only, no IK).
 """
 
 from __future__ import annotations
@@ -181,6 +190,11 @@ class GraphPlanner:
     goal_rounds : int
         Goal-sampling rounds (``goal_time`` each) at a node whose goal set came out empty
         before backtracking (1: backtrack at once; the thesis samples once).
+    lookahead_keep : int
+        At a node where an object is placed, goals are scored by whether the next node's
+        hand regions relative to the placed object and to the rest of the scene intersect
+        (:meth:`GoalSampler.pose_feasibility`); the first ``lookahead_keep`` goals that pass
+        are kept (else those with the lowest score). 0 disables the lookahead.
     """
 
     def __init__(
@@ -207,6 +221,7 @@ class GraphPlanner:
         start_frames: Mapping[str, tuple[str, str]] | None = None,
         collision_factory: CollisionFactory | None = None,
         goal_rounds: int = 1,
+        lookahead_keep: int = 3,
     ):
         if backend not in ("cbirrt", "ompl"):
             raise ValueError(f"backend must be 'cbirrt' or 'ompl', got {backend!r}")
@@ -237,6 +252,7 @@ class GraphPlanner:
         self.start_frames = dict(start_frames or {})
         self.collision_factory = collision_factory
         self.goal_rounds = int(goal_rounds)
+        self.lookahead_keep = int(lookahead_keep)
 
     def _compile(
         self, constraints: Sequence, resolver: FrameResolver | None = None, skip=frozenset()
@@ -387,6 +403,54 @@ class GraphPlanner:
             return PlanResult(False, -1, "invalid_start", q_start[None], (), order=tuple(order))
         stats: dict[str, list[int]] = {}
 
+        def lookahead(level: int, goals: NDArray[np.float64]) -> NDArray[np.float64]:
+            # Where node ``level`` puts an object down decides whether the next node's hand
+            # regions relative to it and to the rest of the scene intersect at all (learned
+            # pour-in: the left hand's retreat after putting the cup down, relative to the cup
+            # and to the world). Keep the goals after which they do
+            # (GoalSampler.pose_feasibility): the first ``lookahead_keep`` that score 0, else
+            # all with the lowest score. Scoring a goal compiles the next level for it.
+            nid = order[level]
+            placed = {gr.object for gr in self.grasps if gr.place == nid}
+            if not placed or level + 1 >= n or goals.shape[0] < 2 or self.lookahead_keep < 1:
+                return goals
+
+            def refs(f: str) -> bool:
+                return f.split("/", 1)[0] in placed
+
+            skip = frozenset(
+                sid
+                for sid, (nd, _) in self.start_frames.items()
+                if level_of.get(nd, n) >= level + 1
+            )
+            arc_next = arcs_in[level + 1].constraints if arcs_in[level + 1] else ()
+            scores = np.full(goals.shape[0], np.inf)
+            for k, q in enumerate(goals):
+                if time.perf_counter() - t0 > self.time_limit:
+                    break
+                after = list(reached)
+                after[level] = (q, None)
+                r = self._context(order, level + 1, after, base).resolver
+                node_cc = self._compile(nodes[level + 1].constraints, r, skip)
+                if node_cc.m == 0:
+                    return goals
+                sampler = GoalSampler(
+                    node_cc,
+                    [self._compile(arc_next, r, skip)],
+                    r.kin,
+                    self.chains,
+                    self.tips,
+                    self.lower,
+                    self.upper,
+                    tol=self.tol,
+                )
+                scores[k] = sampler.pose_feasibility(q, rng, refs)
+                if np.count_nonzero(scores == 0) >= self.lookahead_keep:
+                    break
+            if not np.isfinite(scores.min()):
+                return goals
+            return goals[scores == scores.min()]
+
         def add_stats(gs: GoalSet) -> None:
             for cid, st in gs.statistics.items():
                 s = stats.setdefault(cid, [0, 0])
@@ -481,7 +545,7 @@ class GraphPlanner:
                         # feasible.
                         level -= 1
                         continue
-                    remaining[level] = gs.goals
+                    remaining[level] = lookahead(level, gs.goals)
                     attempts[level] = 0
             goals = remaining[level]
             assert goals is not None

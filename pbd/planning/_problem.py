@@ -73,6 +73,10 @@ class ConstrainedProblem:
         Re-seeds the randomness of ``project`` (RGD); the planners call it with a seed drawn
         from their own generator at the start of every solve, so a solve depends on its seed
         only, not on earlier solves of the same problem object.
+    project_sample : callable ``x -> ProjectionResult``, optional
+        A cheaper projection for random samples that only serve as Extend targets (default:
+        ``project``): a sample far from the manifold whose Newton projection fails is used
+        unprojected, so a long random descent on it is wasted.
     """
 
     lower: Vector
@@ -90,6 +94,7 @@ class ConstrainedProblem:
     name: str = "problem"
     full: Callable[[Vector], Vector] | None = None
     reseed: Callable[[int], None] | None = None
+    project_sample: Callable[[Vector], ProjectionResult] | None = None
     _defaults: dict = field(default_factory=dict, repr=False)
 
     def __post_init__(self) -> None:
@@ -148,6 +153,12 @@ class ConstrainedProblem:
         )
         ok = res.success and self.is_satisfied(res.q)
         return ProjectionResult(ok, res.q, res.iterations, res.max_distance)
+
+    def do_project_sample(self, x: Vector) -> ProjectionResult:
+        """Project a random Extend target ``x`` (``project_sample``, else :meth:`do_project`)."""
+        if self.project_sample is not None:
+            return self.project_sample(x)
+        return self.do_project(x)
 
     def is_too_far(self, xa: Vector, xb: Vector) -> bool:
         """Whether the segment ``xa -> xb`` must be subdivided for checking."""
@@ -209,6 +220,20 @@ class ConstrainedProblem:
         projector = ConstraintProjector(
             constraints, lower, upper, tol=tolerance, rng=rng, active=idx
         )
+        # Random Extend targets: Newton only (RGD only where it is the projection itself, with
+        # a short budget). On the learned bottle-in-crate carry arc (72 constraints) the
+        # random-descent escape after a failed Newton made a sample cost 160 ms, 60 % of the
+        # search time, and the sample was then used unprojected anyway.
+        quick = ConstraintProjector(
+            constraints,
+            lower,
+            upper,
+            tol=tolerance,
+            rng=rng,
+            active=idx,
+            rgd_iter=20,
+            escape_iter=0,
+        )
 
         def full(x: Vector) -> Vector:
             q = base.copy()
@@ -230,11 +255,16 @@ class ConstrainedProblem:
             res = projector(full(x))
             return ProjectionResult(res.success, res.q[idx], res.iterations, res.max_distance)
 
+        def project_sample(x: Vector) -> ProjectionResult:
+            res = quick(full(x))
+            return ProjectionResult(res.success, res.q[idx], res.iterations, res.max_distance)
+
         def free(x: Vector) -> bool:
             return bool(collision_free(full(x)))
 
         def reseed(seed: int) -> None:
             projector.rng = np.random.default_rng(seed)
+            quick.rng = np.random.default_rng(seed + 1)
 
         far = None if too_far is None else (lambda a, b: bool(too_far(full(a), full(b))))
         return cls(
@@ -253,6 +283,7 @@ class ConstrainedProblem:
             name=name,
             full=full,
             reseed=reseed,
+            project_sample=project_sample,
         )
 
 

@@ -438,12 +438,45 @@ class HullGroup(RegionGroup):
         P += self._Nc[2][:, None] * np.repeat(A[:, :, 2], self._cnt, axis=0)
         return P
 
-    def _nearest(self, A: NDArray, planes: NDArray, sel: NDArray) -> tuple[NDArray, ...]:
+    def _nearest(
+        self, A: NDArray, planes: NDArray, sel: NDArray, worst: NDArray
+    ) -> tuple[NDArray, ...]:
         """Exact part for the selected (hull, value) pairs ``sel`` ``(mf, n)``.
 
         Returns the pairs' hull and value indices ``(p,)``, the distance to the undilated hull
         ``(p,)`` and the offset from its nearest point ``(p, 3)`` (principal frame).
+
+        A pair whose value projects into its most violated facet (``worst`` ``(mf, n)``, the
+        largest plane value) is settled by that facet alone: every plane value is a lower
+        bound of the distance, and that projection is a hull point at the largest of them.
+        Only the other pairs need all their visible facets and edges. Near a hull, as in the
+        last Newton steps of a projection, most pairs are of the first kind.
         """
+        top = (planes == worst[self._hull_of]) & sel[self._hull_of]
+        ti, ts = np.nonzero(top.T)
+        th = self._hull_of[ts]
+        first = np.ones(th.size, dtype=bool)
+        first[1:] = (th[1:] != th[:-1]) | (ti[1:] != ti[:-1])
+        ti, ts, th = ti[first], ts[first], th[first]
+        sx = np.einsum("tji,ti->tj", self._Q[ts], A[th, ti]) - self._q[ts]
+        face = np.all(sx >= 0, axis=1) | np.all(sx <= 0, axis=1)
+        fh, fi, fs = th[face], ti[face], ts[face]
+        fd = planes[fs, fi]
+        foff = fd[:, None] * self._N[fs]
+        if face.all():
+            return fh, fi, fd, foff
+        sel = sel.copy()
+        sel[fh, fi] = False
+        hj, ii, d, off = self._nearest_all(A, planes, sel)
+        return (
+            np.concatenate([fh, hj]),
+            np.concatenate([fi, ii]),
+            np.concatenate([fd, d]),
+            np.concatenate([foff, off]),
+        )
+
+    def _nearest_all(self, A: NDArray, planes: NDArray, sel: NDArray) -> tuple[NDArray, ...]:
+        """:meth:`_nearest` over every visible facet and its edges."""
         # Rows (value, facet) of visible facets of selected pairs; nonzero on the (n, S) view
         # sorts them by value, then by facet, i.e. grouped by (value, hull) pair.
         ii, sf = np.nonzero(((planes > 0) & sel[self._hull_of]).T)
@@ -495,7 +528,7 @@ class HullGroup(RegionGroup):
             else:
                 sel = worst > 0
             if sel.any():
-                jj, ii, d, off = self._nearest(A, planes, sel)
+                jj, ii, d, off = self._nearest(A, planes, sel, worst)
             if what == "contains":
                 if sel.any():
                     ok[jj, ii] = d <= wide[jj]

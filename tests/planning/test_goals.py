@@ -159,3 +159,30 @@ def test_no_arm_is_held_when_its_constraint_is_violated():
     assert sampler._held == frozenset()
     assert gs.goals.shape[0] >= 1
     assert cc.satisfied(gs.goals, 1e-4).all()
+
+
+def _world_box(center, half):
+    return PositionConstraint(
+        id="tcp.world",
+        frames=("right/tcp", "world", "world"),
+        region=Box(list(center), [0, 0, 0], [-half] * 3, [half] * 3),
+    )
+
+
+def test_pose_feasibility_tells_where_an_object_leaves_room_for_the_hand(albert):
+    # The TCP must be on a ring around the bottle and in a world box: a lookahead score of 0
+    # when the bottle stands where the two intersect, >= 1 when it stands far from the box.
+    def bottle_frame(f):
+        return f == "bottle" or f.startswith("bottle/")
+
+    near = _world_box([0.85, -0.1, 0.8], 0.15)
+    robot, kin, _, node = _grasp_node(albert, extra=(near,))
+    sampler = GoalSampler(node, [], kin, "right", "right/tcp", robot.lower, robot.upper)
+    rng = np.random.default_rng(0)
+    assert sampler.pose_feasibility(robot.home, rng, bottle_frame) == 0
+    far = _world_box([0.85, 0.9, 0.8], 0.1)
+    robot, kin, _, node = _grasp_node(albert, extra=(far,))
+    sampler = GoalSampler(node, [], kin, "right", "right/tcp", robot.lower, robot.upper)
+    assert sampler.pose_feasibility(robot.home, rng, bottle_frame) >= 1
+    # Bodies without a constraint on the referenced frames are not scored.
+    assert sampler.pose_feasibility(robot.home, rng, lambda f: f == "cup") == 0

@@ -162,3 +162,17 @@ def test_cbirrt_searches_on_when_a_connection_fails_densification():
     # Round the wall's end, not through it.
     crossing = np.flatnonzero(np.diff(np.sign(P[:, 0])) != 0)
     assert crossing.size and np.all(np.abs(P[crossing, 1]) >= 0.5 - 0.01)
+
+
+def test_the_time_spent_smoothing_does_not_shift_the_callers_random_stream():
+    # Smoothing is bounded by the clock, so it draws a machine-dependent number of random
+    # numbers; the caller's generator must end in the same state whatever it drew.
+    states = []
+    for smoothing in (0.0, 0.5):
+        rng = np.random.default_rng(4)
+        res = CBiRRT(
+            sphere_problem(), epsilon=0.05, smoothing_time=smoothing, smoothing_min=smoothing
+        ).solve(time_limit=30.0, rng=rng)
+        assert res.success
+        states.append(rng.integers(2**63, size=4))
+    np.testing.assert_array_equal(states[0], states[1])

@@ -113,3 +113,35 @@ def test_contact_projection_drops_a_box_onto_a_table_and_backs_out():
     T0[:3, 3] = [3.0, 0.0, 0.5]
     res = project_contact(T0, sd, max_travel=0.5)
     assert not res.success
+
+
+def test_random_extend_targets_get_a_newton_only_projection(albert):
+    # A TCP box out of the arm's reach: Newton fails; the full projection then tries a random
+    # descent, the cheap one for CBiRRT's random samples does not.
+    from pbd.constraints import ConstraintSet, PositionConstraint
+    from pbd.planning import CompiledConstraints, ConstrainedProblem, FrameResolver
+    from pbd.regions import Box
+
+    robot, kin = albert
+    resolver = FrameResolver(kin, {})
+    cc = CompiledConstraints(
+        ConstraintSet(
+            (
+                PositionConstraint(
+                    id="far",
+                    frames=("right/tcp", "world", "world"),
+                    region=Box([3.0, 0.0, 1.0], [0, 0, 0], [-0.01] * 3, [0.01] * 3),
+                ),
+            )
+        ),
+        resolver,
+        robot.joint_names,
+    )
+    idx = np.array(robot.arms["right"])
+    p = ConstrainedProblem.from_constraints(
+        cc, robot.lower, robot.upper, robot.home, robot.home[None], joints=idx, rng=0
+    )
+    x = robot.home[idx]
+    quick, full = p.do_project_sample(x), p.do_project(x)
+    assert not quick.success and not full.success
+    assert quick.iterations <= 30 < full.iterations

@@ -150,7 +150,9 @@ def test_sample_is_reproducible_and_within_ranges():
 
 def test_pour_in_samples_distinct_grid_positions():
     scene = load_scene(scene_path("pour_in"))
-    grid = {(round(x, 6), round(y, 6)) for x in (-0.35, -0.2, -0.05) for y in (-0.25, 0.0, 0.25)}
+    # The bottle column spans x -0.35..-0.05; the cup's ends 10 cm nearer (out of reach).
+    grid = {(round(x, 6), 0.0) for x in (-0.35, -0.2, -0.05)}
+    grid |= {(round(x, 6), 0.25) for x in (-0.35, -0.25, -0.15)}
     rng = np.random.default_rng(11)
     seen = set()
     for _ in range(40):

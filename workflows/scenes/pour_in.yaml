@@ -8,7 +8,10 @@ description: 'Pour-in (§5.2.2, setting 1): the cup (held by the left hand) stan
   top instead of 7 cm, so the elbows stay above it) and 15 cm further back (the nearest cup is
   then not too close to the left shoulder); the cup''s handle points to the right (world -y), away
   from the left hand, which grasps it from the left. Every demonstrated subgoal wrist pose is
-  then one the robot''s arms take without collisions (benchmarks/reachability.py, pbd issue 6).'
+  then one the robot''s arms take without collisions (benchmarks/reachability.py, pbd issue 6).
+  The cup column is 10 cm shorter at the far end than the bottle''s (x -0.35..-0.15, not
+  -0.35..-0.05): from the far corner the right wrist, pouring from the cup''s right, would be
+  1.05 m from the right shoulder, out of adero''s reach (about 1.0 m).'
 robot:
   name: adero
   base_pose: [0.15, 0, 0.3, 0, 0, 0.0]
@@ -35,5 +38,5 @@ randomize:
   cup:
     positions:
     - [-0.35, 0.25]
-    - [-0.2, 0.25]
-    - [-0.05, 0.25]
+    - [-0.25, 0.25]
+    - [-0.15, 0.25]

@@ -55,10 +55,10 @@ script:
      target: {frame: bottle/bottom@start, orient: keep, offset: [0, 0, 0.002, 0, 0, 0]}}
   - {kind: release, name: right_released, hand: right, posture: open, duration: [0.4, 0.7], pause: [0.15, 0.4]}
   - {kind: retreat, name: right_retreat, hand: right, duration: [0.8, 1.2],
-     target: {frame: current, offset: [-0.12, -0.05, 0.1, 0, 0, 0]}}
+     target: {frame: current, offset: [0.0, -0.04, 0.10, 0, 0, 0]}}
   - {kind: release, name: left_released, hand: left, posture: open, duration: [0.4, 0.7], pause: [0.15, 0.4]}
   - {kind: retreat, name: left_retreat, hand: left, duration: [0.8, 1.2],
-     target: {frame: current, offset: [-0.12, 0.05, 0.1, 0, 0, 0]}}
+     target: {frame: current, offset: [0.04, 0.0, 0.10, 0, 0, 0]}}
 second_script:
   - {kind: reach, name: left_pregrasp, hand: left, duration: [0.9, 1.3], posture: open, pause: [0.15, 0.4],
      target: {frame: cup/com, orient: world, offset: [-0.0610, 0.0310, 0.0486, -1.2311, -0.1235, 0.5227], yaw: [-0.1, 0.1], jitter: 0.002},
@@ -82,10 +82,10 @@ second_script:
      target: {frame: bottle/bottom@start, orient: keep, offset: [0, 0, 0.002, 0, 0, 0]}}
   - {kind: release, name: right_released, hand: right, posture: open, duration: [0.4, 0.7], pause: [0.15, 0.4]}
   - {kind: retreat, name: right_retreat, hand: right, duration: [0.8, 1.2],
-     target: {frame: current, offset: [-0.12, -0.05, 0.1, 0, 0, 0]}}
+     target: {frame: current, offset: [0.0, -0.04, 0.10, 0, 0, 0]}}
   - {kind: release, name: left_released, hand: left, posture: open, duration: [0.4, 0.7], pause: [0.15, 0.4]}
   - {kind: retreat, name: left_retreat, hand: left, duration: [0.8, 1.2],
-     target: {frame: current, offset: [-0.12, 0.05, 0.1, 0, 0, 0]}}
+     target: {frame: current, offset: [0.04, 0.0, 0.10, 0, 0, 0]}}
 ingest: {rate: 100, contact_threshold: 0.005}
 segment: {delta_time: 0.5, window: 0.15, min_still: 0.08}
 params: {}
