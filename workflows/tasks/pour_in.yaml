@@ -20,8 +20,12 @@
 #   left) would put the right hand where the left one holds the cup.
 # Second set (§4.4): the bottle comes from the cup's far side (35° right of forward), the
 # grasp is turned 6° further left and the approach passes 36 cm above the cup opening.
-# Remaining miss: with the cup on the far position and the bottle on the near one the right wrist
-# is 1.05 m from the right shoulder over the cup (out of reach; adero reaches about 1.0 m).
+# With the cup on the far grid position and the bottle on the near one the right wrist would be
+# 1.05 m from the right shoulder over the cup (adero reaches about 1.0 m): the scene's cup column
+# ends 10 cm nearer than the bottle's.
+# Retreats: both hands lift 10 cm off their released object (left 4 cm forward, right 4 cm to the
+# right). Pulling them back toward the torso, as before, folded adero's elbows into iiwa links
+# 3/5 and 2/4 in 3 of 10 left and 2 of 10 right retreats (benchmarks/reachability.py).
 format: pbd.task/1
 task: pour_in
 description: Bimanual pour-in (§4.2.1, Fig. 4.7; §5.2.2); second set (§4.4, Fig. 4.17) pours from the other side of the cup with a higher approach.
