@@ -530,10 +530,14 @@ class GoalSampler:
         max_goals: int = 100,
         time_limit: float = 2.0,
         max_attempts: int | None = None,
+        min_goals: int | None = None,
     ) -> GoalSet:
         """Sample up to ``max_goals`` goal configurations within ``time_limit`` seconds.
 
-        ``q_seed`` ``(dof,)`` gives the joints outside the chain and the IK seed.
+        ``q_seed`` ``(dof,)`` gives the joints outside the chain and the IK seed. With
+        ``min_goals``, sampling also stops once half of ``time_limit`` is spent and that many
+        goals were found (reason ``"ok"``): a path planner mostly connects to the first goals
+        it tries, and on learned nodes of 200 and more constraints an attempt costs 0.3-0.6 s.
         """
         rng = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
         q_seed = np.asarray(q_seed, dtype=np.float64)
@@ -615,6 +619,13 @@ class GoalSampler:
             goals.append(q)
             if len(goals) >= max_goals:
                 reason = "max_goals"
+                break
+            if (
+                min_goals is not None
+                and len(goals) >= min_goals
+                and time.perf_counter() - t0 >= 0.5 * time_limit
+            ):
+                reason = "ok"
                 break
         stats = MappingProxyType({cid: ConstraintStats(succ[cid], fail[cid]) for cid in ids})
         G = np.stack(goals) if goals else np.zeros((0, q_seed.size))

@@ -166,6 +166,9 @@ class GraphPlanner:
         Constraint tolerance.
     max_goals, goal_time : int, float
         Goal sampling budget per node (thesis: 100 goals, 2 s).
+    min_goals : int, optional
+        Stop goal sampling at a node once half of ``goal_time`` is spent and this many goals
+        were found (:meth:`GoalSampler.sample`).
     segment_time : float
         Planning time per segment attempt, s.
     time_limit : float
@@ -222,6 +225,7 @@ class GraphPlanner:
         collision_factory: CollisionFactory | None = None,
         goal_rounds: int = 1,
         lookahead_keep: int = 3,
+        min_goals: int | None = None,
     ):
         if backend not in ("cbirrt", "ompl"):
             raise ValueError(f"backend must be 'cbirrt' or 'ompl', got {backend!r}")
@@ -253,6 +257,7 @@ class GraphPlanner:
         self.collision_factory = collision_factory
         self.goal_rounds = int(goal_rounds)
         self.lookahead_keep = int(lookahead_keep)
+        self.min_goals = min_goals
 
     def _compile(
         self, constraints: Sequence, resolver: FrameResolver | None = None, skip=frozenset()
@@ -378,7 +383,20 @@ class GraphPlanner:
             r = ctx.resolver
             node = self._compile(nodes[level].constraints, r, skip)
             arc = self._compile(arcs_in[level].constraints if arcs_in[level] else (), r, skip)
-            out = self._compile(arcs_in[level + 1].constraints if level + 1 < n else (), r, skip)
+            # The outgoing arc's start frames of this node are frozen at the goal chosen here:
+            # at the goal they are the live frames. Leaving their constraints out would accept
+            # goals that the next level's segment rejects as its start (pour-in n5 -> n6: the
+            # cup relative to the bottle's start frame, "invalid_start").
+            here = {sid: f for sid, (nd, f) in self.start_frames.items() if nd == order[level]}
+            out_cs = arcs_in[level + 1].constraints if level + 1 < n else ()
+            if here:
+                out_cs = [
+                    replace(c, frames=tuple(here.get(f, f) for f in c.frames))
+                    if set(c.frames) & here.keys()
+                    else c
+                    for c in out_cs
+                ]
+            out = self._compile(out_cs, r, skip)
             if self.collision_factory is not None:
                 free = self.collision_factory(ctx)
             else:
@@ -513,7 +531,13 @@ class GraphPlanner:
                     )
                     left = self.time_limit - (time.perf_counter() - t0)
                     budget = min(self.goal_time, left)
-                    gs = sampler.sample(q0, rng, max_goals=self.max_goals, time_limit=budget)
+                    gs = sampler.sample(
+                        q0,
+                        rng,
+                        max_goals=self.max_goals,
+                        time_limit=budget,
+                        min_goals=self.min_goals,
+                    )
                     add_stats(gs)
                     if gs.empty and budget < self.goal_time:
                         # Cut short by the overall limit: no evidence about the node (a

@@ -466,6 +466,7 @@ def plan_in_scene(
     joint_speed: float = 0.5,
     goal_rounds: int = 3,
     tol: float = PLAN_TOL,
+    min_goals: int | None = 4,
 ) -> ScenePlan:
     """Plan ``graph`` for ``robot`` in ``scene`` (module docstring); failures are results.
 
@@ -487,6 +488,11 @@ def plan_in_scene(
         Goal-sampling rounds at a node with an empty goal set before backtracking.
     tol : float
         Constraint tolerance of the planner (m, rad; :data:`PLAN_TOL`).
+    min_goals : int, optional
+        Goal sampling at a node stops after half of ``goal_time`` once this many goals were
+        found (None: at ``max_goals`` or ``goal_time`` only). On learned pour-in the pour nodes
+        (about 240 constraints) found 2-8 goals in their full 2 s while the segment planner
+        connected to the first goal it tried.
     """
     mapping = map_to_robot(graph, robot)
     kin = robot.kinematics()
@@ -516,6 +522,7 @@ def plan_in_scene(
         collision_factory=coll.checker,
         goal_rounds=goal_rounds,
         tol=tol,
+        min_goals=min_goals,
     )
     res = planner.plan(mapping.graph, q_start, rng=seed)
     paths = [sg.path for sg in res.segments] or [q_start[None]]

@@ -186,3 +186,12 @@ def test_pose_feasibility_tells_where_an_object_leaves_room_for_the_hand(albert)
     assert sampler.pose_feasibility(robot.home, rng, bottle_frame) >= 1
     # Bodies without a constraint on the referenced frames are not scored.
     assert sampler.pose_feasibility(robot.home, rng, lambda f: f == "cup") == 0
+
+
+def test_sampling_stops_with_enough_goals_after_half_the_budget(albert):
+    robot, kin, _, node = _grasp_node(albert)
+    sampler = GoalSampler(node, [], kin, "right", "right/tcp", robot.lower, robot.upper)
+    gs = sampler.sample(robot.home, rng=0, max_goals=10_000, time_limit=4.0, min_goals=2)
+    # Not at max_goals, not at the time limit: at half of it with at least two goals.
+    assert gs.reason == "ok" and 2 <= gs.goals.shape[0] < 10_000
+    assert node.satisfied(gs.goals, 1e-4).all()

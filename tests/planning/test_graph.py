@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from pbd.constraints import OrientationConstraint, PositionConstraint
@@ -181,3 +183,37 @@ def test_first_arc_constraints_violated_at_the_start_are_relaxed(albert):
     # The goal of n1 still obeys the band (a goal must obey its incoming arc).
     z = resolver.poses(["right/tcp"], res.segments[1].path[-1:])[0, 0, 2, 3]
     assert abs(z - 1.0) <= 0.04 + 1e-4
+
+
+def test_goals_obey_the_outgoing_arc_on_start_frames_frozen_there(albert, monkeypatch):
+    # The arc n1 -> n2 keeps where the TCP was at n1 (start frame ``start@n1/right/tcp``,
+    # frozen when n1 is reached) in the lower half of n1's box. At n1 the start frame is the
+    # live TCP, so every goal sampled for n1 must already be in that half; otherwise the n2
+    # segment would start outside its arc ("invalid_start").
+    import pbd.planning._graph as graph_mod
+
+    start = "start@n1/right/tcp"
+    low = PositionConstraint(
+        id="a.start_low",
+        frames=(start, "world", "world"),
+        region=Box([0.85, -0.3, 0.985], [0, 0, 0], [-0.03, -0.03, -0.015], [0.03, 0.03, 0.015]),
+    )
+    g = _graph()
+    arc = g.arcs[0]
+    g = StrategyGraph(g.name, g.nodes, (replace(arc, constraints=(*arc.constraints, low)),))
+    robot, resolver, planner = _planner(albert, start_frames={start: ("n1", "right/tcp")})
+    sampled = []
+    original = graph_mod.GoalSampler.sample
+
+    def spy(self, q, rng, **kw):
+        gs = original(self, q, rng, **kw)
+        sampled.append((self.node.ids, gs.goals))
+        return gs
+
+    monkeypatch.setattr(graph_mod.GoalSampler, "sample", spy)
+    res = planner.plan(g, robot.home, rng=0)
+    assert res.success, res.reason
+    n1_goals = np.concatenate([G for ids, G in sampled if "n1.pos" in ids])
+    assert n1_goals.shape[0] >= 1
+    z = resolver.poses(["right/tcp"], n1_goals)[:, 0, 2, 3]
+    assert np.all(z <= 1.0 + 1e-3)
