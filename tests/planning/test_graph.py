@@ -5,13 +5,12 @@ from __future__ import annotations
 from dataclasses import replace
 
 import numpy as np
+from _planner_helpers import arm_planner
 
 from pbd.constraints import OrientationConstraint, PositionConstraint
 from pbd.graph import Arc, Node, StrategyGraph
 from pbd.planning import FrameResolver, GraphPlanner
-from pbd.planning._examples import _arm_free
 from pbd.regions import Box
-from pbd.world import CollisionWorld
 
 RV = [0.0, np.pi / 2, 0.0]  # TCP approach along world +x
 
@@ -56,25 +55,7 @@ def _graph(second_node_extra=()):
 
 
 def _planner(albert, **kw):
-    robot, kin = albert
-    resolver = FrameResolver(kin)
-    world = CollisionWorld()
-    world.add_robot({n: s for n, s in robot.link_shapes.items() if s}, robot.adjacent_pairs)
-    planner = GraphPlanner(
-        resolver,
-        robot.joint_names,
-        "right",
-        "right/tcp",
-        robot.lower,
-        robot.upper,
-        collision_free=lambda q: _arm_free(robot, resolver, world, q),
-        max_goals=5,
-        goal_time=2.0,
-        segment_time=10.0,
-        time_limit=40.0,
-        **kw,
-    )
-    return robot, resolver, planner
+    return arm_planner(albert, **kw)
 
 
 def test_linear_graph_is_planned_to_the_end(albert):

@@ -3,14 +3,13 @@
 from __future__ import annotations
 
 import numpy as np
+from _planner_helpers import arm_planner
 
 from pbd.constraints import GraspQualityConstraint, OrientationConstraint, PositionConstraint
 from pbd.graph import Arc, Node, StrategyGraph
 from pbd.planning import FrameResolver, GoalSampler, GraphPlanner, GraspEvent
-from pbd.planning._examples import _arm_free
 from pbd.regions import Box, Hypercube
 from pbd.spatial import invert_transform, transform_from_pose
-from pbd.world import CollisionWorld
 
 RV = [0.0, np.pi / 2, 0.0]  # TCP approach along world +x (as in test_graph.py)
 TOL = 1e-4
@@ -46,29 +45,8 @@ def _grasp(pick="pick", place="place"):
 
 
 def _planner(albert, **kw):
-    robot, kin = albert
-    resolver = FrameResolver(kin, STATIC)
-    world = CollisionWorld()
-    world.add_robot({n: s for n, s in robot.link_shapes.items() if s}, robot.adjacent_pairs)
-    kw = {
-        "max_goals": 5,
-        "goal_time": 2.0,
-        "segment_time": 10.0,
-        "time_limit": 40.0,
-        "grasps": [_grasp()],
-        **kw,
-    }
-    planner = GraphPlanner(
-        resolver,
-        robot.joint_names,
-        "right",
-        "right/tcp",
-        robot.lower,
-        robot.upper,
-        collision_free=lambda q: _arm_free(robot, FrameResolver(kin), world, q),
-        **kw,
-    )
-    return robot, kin, planner
+    robot, _, planner = arm_planner(albert, STATIC, **{"grasps": [_grasp()], **kw})
+    return robot, robot.kinematics(), planner
 
 
 def _pick():
