@@ -187,6 +187,13 @@ class GoalSampler:
         IK tries on other arm branches for a configuration that obeys the constraints but
         collides (:meth:`_other_branch`; 0: none): alternately seeded near the sampling's start
         configuration and uniformly.
+    escape_iter : int
+        RGD iterations after a failed Newton projection when every constraint has a gradient
+        (:class:`ConstraintProjector`; RGD still projects constraints without one). Default 0:
+        on learned models a fresh sample beats the descent (pour-in, seeds 1-3: 4 of 48
+        escapes succeeded, and they took 60 % of the goal-sampling projection time, 4.6-7.8 s
+        per run; grasp-pringles 2 of 12).
+
     """
 
     def __init__(
@@ -207,6 +214,7 @@ class GoalSampler:
         rgd_iter: int = 20,
         candidates: int = 128,
         branch_tries: int = 8,
+        escape_iter: int = 0,
     ):
         self.node = node
         self.arcs = tuple(arcs)
@@ -260,6 +268,7 @@ class GoalSampler:
             self._groups.setdefault(self.resolver.spec(f).robot_frame, []).append(f)
         self._group_of = {f: g for g, fs in self._groups.items() for f in fs}
         self.branch_tries = int(branch_tries)
+        self.escape_iter = int(escape_iter)
         # Per body: its cartesian constraints whose value depends on the body's pose only.
         self._filters: dict[str, list[Constraint]] = {}
         required = [*node.constraints, *(c for a in self.arcs for c in a.constraints)]
@@ -564,6 +573,7 @@ class GoalSampler:
             active=self.chain_idx,
             margin=self.margin,
             rgd_iter=self.rgd_iter,
+            escape_iter=self.escape_iter,
         )
         ids = [*self.node.ids, *(i for a in self.arcs for i in a.ids)]
         succ = dict.fromkeys(ids, 0)
