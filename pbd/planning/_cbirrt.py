@@ -127,11 +127,11 @@ class CBiRRT:
     smoothing_iterations : int
         Shortcut attempts (0 disables smoothing).
     smoothing_time : float, optional
-        Seconds smoothing may take at most. Within that it gets half as long as the search
-        took, but at least ``smoothing_min`` (a planner with a time limit spends it on finding
-        paths, not on polishing one: the eleven segments of the learned pour-in model mostly
-        connect in one iteration, and smoothing as long as the search took made half of each
-        segment's time); None: until the time limit.
+        Seconds smoothing may take at most. Within that it gets as long as the search took, but
+        at least ``smoothing_min`` (a planner with a time limit spends it on finding paths, not
+        on polishing one); None: until the time limit. Half as long made the learned
+        grasp-pringles lifts rougher: 5 of 50 physics replays tilted the can beyond its
+        orientation regions (0 of 100 with as long).
     smoothing_min : float
         Least smoothing time, s (a fast search's path still gets its obvious shortcuts).
     sample : callable ``rng -> (d,)``, optional
@@ -158,7 +158,7 @@ class CBiRRT:
         max_extend_steps: int = 20,
         smoothing_iterations: int = 50,
         smoothing_time: float | None = 1.0,
-        smoothing_min: float = 0.1,
+        smoothing_min: float = 0.25,
         sample: Callable[[np.random.Generator], Vector] | None = None,
         distance: Callable[[NDArray[np.float64], Vector], NDArray[np.float64]] | None = None,
         step: ExtendFn | None = None,
@@ -291,7 +291,7 @@ class CBiRRT:
                 deadline = t0 + time_limit
                 if self.smoothing_time is not None:
                     now = time.perf_counter()
-                    budget = min(self.smoothing_time, max(self.smoothing_min, 0.5 * (now - t0)))
+                    budget = min(self.smoothing_time, max(self.smoothing_min, now - t0))
                     deadline = min(deadline, now + budget)
                 path = self.smooth(raw, smooth_rng, deadline=deadline)
                 dense = densify(p, path)
