@@ -385,8 +385,8 @@ class GraphPlanner:
             arc = self._compile(arcs_in[level].constraints if arcs_in[level] else (), r, skip)
             # The outgoing arc's start frames of this node are frozen at the goal chosen here:
             # at the goal they are the live frames. Leaving their constraints out would accept
-            # goals that the next level's segment rejects as its start (pour-in n5 -> n6: the
-            # cup relative to the bottle's start frame, "invalid_start").
+            # goals that the next level's segment rejects as its start (seen on pour-in
+            # n5 -> n6: "invalid_start" three times in a row).
             here = {sid: f for sid, (nd, f) in self.start_frames.items() if nd == order[level]}
             out_cs = arcs_in[level + 1].constraints if level + 1 < n else ()
             if here:
