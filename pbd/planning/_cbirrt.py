@@ -129,9 +129,9 @@ class CBiRRT:
     smoothing_time : float, optional
         Seconds smoothing may take at most. Within that it gets as long as the search took, but
         at least ``smoothing_min`` (a planner with a time limit spends it on finding paths, not
-        on polishing one); None: until the time limit. Half as long made the learned
-        grasp-pringles lifts rougher: 5 of 50 physics replays tilted the can beyond its
-        orientation regions (0 of 100 with as long).
+        on polishing one); None: until the time limit. With half as long, 5 of 50 physics
+        replays of the learned grasp-pringles model tilted the can past its lift orientation
+        region; with as long, 1 of 100.
     smoothing_min : float
         Least smoothing time, s (a fast search's path still gets its obvious shortcuts).
     sample : callable ``rng -> (d,)``, optional

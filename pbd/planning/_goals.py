@@ -193,7 +193,6 @@ class GoalSampler:
         on learned models a fresh sample beats the descent (pour-in, seeds 1-3: 4 of 48
         escapes succeeded, and they took 60 % of the goal-sampling projection time, 4.6-7.8 s
         per run; grasp-pringles 2 of 12).
-
     """
 
     def __init__(

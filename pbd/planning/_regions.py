@@ -452,14 +452,10 @@ class HullGroup(RegionGroup):
         Only the other pairs need all their visible facets and edges. Near a hull, as in the
         last Newton steps of a projection, most pairs are of the first kind.
         """
-        top = (planes == worst[self._hull_of]) & sel[self._hull_of]
-        ti, ts = np.nonzero(top.T)
-        th = self._hull_of[ts]
-        first = np.ones(th.size, dtype=bool)
-        first[1:] = (th[1:] != th[:-1]) | (ti[1:] != ti[:-1])
+        ti, ts, th = self._rows((planes == worst[self._hull_of]) & sel[self._hull_of])
+        first = self._pair_starts(th, ti)
         ti, ts, th = ti[first], ts[first], th[first]
-        sx = np.einsum("tji,ti->tj", self._Q[ts], A[th, ti]) - self._q[ts]
-        face = np.all(sx >= 0, axis=1) | np.all(sx <= 0, axis=1)
+        face = self._in_facet(A[th, ti], ts)
         fh, fi, fs = th[face], ti[face], ts[face]
         fd = planes[fs, fi]
         foff = fd[:, None] * self._N[fs]
@@ -475,20 +471,34 @@ class HullGroup(RegionGroup):
             np.concatenate([foff, off]),
         )
 
-    def _nearest_all(self, A: NDArray, planes: NDArray, sel: NDArray) -> tuple[NDArray, ...]:
-        """:meth:`_nearest` over every visible facet and its edges."""
-        # Rows (value, facet) of visible facets of selected pairs; nonzero on the (n, S) view
-        # sorts them by value, then by facet, i.e. grouped by (value, hull) pair.
-        ii, sf = np.nonzero(((planes > 0) & sel[self._hull_of]).T)
-        hj = self._hull_of[sf]
+    def _rows(self, mask: NDArray) -> tuple[NDArray, NDArray, NDArray]:
+        """Value, facet and hull indices of the true entries of a facet mask ``(S, n)``, sorted
+        by value, then facet (nonzero on the ``(n, S)`` view), i.e. grouped by (value, hull)."""
+        ii, sf = np.nonzero(mask.T)
+        return ii, sf, self._hull_of[sf]
+
+    @staticmethod
+    def _pair_starts(hj: NDArray, ii: NDArray) -> NDArray[np.bool_]:
+        """Whether each row starts a new (value, hull) pair of :meth:`_rows`' order."""
         new = np.ones(hj.size, dtype=bool)
         new[1:] = (hj[1:] != hj[:-1]) | (ii[1:] != ii[:-1])
+        return new
+
+    def _in_facet(self, x: NDArray, sf: NDArray) -> NDArray[np.bool_]:
+        """Whether principal-frame values ``x`` ``(t, 3)`` project into the triangles of
+        facets ``sf`` ``(t,)`` (the same side of all three edge planes)."""
+        s = np.einsum("tji,ti->tj", self._Q[sf], x) - self._q[sf]
+        return np.all(s >= 0, axis=1) | np.all(s <= 0, axis=1)
+
+    def _nearest_all(self, A: NDArray, planes: NDArray, sel: NDArray) -> tuple[NDArray, ...]:
+        """:meth:`_nearest` over every visible facet and its edges."""
+        ii, sf, hj = self._rows((planes > 0) & sel[self._hull_of])
+        new = self._pair_starts(hj, ii)
         starts = np.flatnonzero(new)
         grp = np.cumsum(new) - 1  # pair of each row
         h = planes[sf, ii]
         x = A[hj, ii]  # (t, 3)
-        s = np.einsum("tji,ti->tj", self._Q[sf], x) - self._q[sf]
-        inside = np.all(s >= 0, axis=1) | np.all(s <= 0, axis=1)
+        inside = self._in_facet(x, sf)
         XA = x[:, None, :] - self._T[sf]  # (t, 3 edges, 3)
         E = self._E[sf]
         tt = np.clip(np.einsum("tji,tji->tj", XA, E) / self._EE[sf], 0.0, 1.0)
