@@ -7,7 +7,8 @@
   type and per region kind; residuals ``v - P_R(v)`` with Jacobians for projection.
 * Projection (§3.4.1): :func:`project_newton` (damped least squares), :func:`project_rgd`
   (randomized gradient descent), :class:`ConstraintProjector` (both), :class:`ProjectionResult`;
-  :func:`project_contact` moves a free body along gravity/a normal into contact.
+  :func:`project_contact` moves a free body along gravity/a normal into contact;
+  :class:`PlacementSettler` levels and drops a released object onto its support.
 * Goal sampling (§3.4.2): :class:`GoalSampler` from constraint sampling sets
   (:func:`sampling_pairs`), :class:`GoalSet` with per-constraint :class:`ConstraintStats`.
 * Planners on a :class:`ConstrainedProblem` of injected callables: :class:`CBiRRT`
@@ -30,7 +31,7 @@
 
 from pbd.planning._cbirrt import CBiRRT, PlannerResult, Tree, densify
 from pbd.planning._compiled import CompiledConstraints
-from pbd.planning._contact import ContactProjection, project_contact
+from pbd.planning._contact import ContactProjection, PlacementSettler, project_contact
 from pbd.planning._examples import (
     ArmProblem,
     arm_height_problem,
@@ -72,6 +73,7 @@ from pbd.planning._robot_plan import (
     SceneCollision,
     ScenePlan,
     free_start,
+    placement_settler,
     plan_in_scene,
     robot_grasp_quality,
     timed_path,
@@ -80,6 +82,7 @@ from pbd.planning._state import PIN_MAX_BATCH, FrameResolver, FrameSpec, RobotWo
 
 __all__ = [
     "ContactProjection",
+    "PlacementSettler",
     "project_contact",
     "GraphPlanner",
     "PlanContext",
@@ -100,6 +103,7 @@ __all__ = [
     "run_plan_args",
     "ScenePlan",
     "free_start",
+    "placement_settler",
     "plan_in_scene",
     "robot_grasp_quality",
     "timed_path",

@@ -14,13 +14,15 @@ half the contact threshold (a step that cannot tunnel through a convex support, 
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import math
+from collections.abc import Callable, Collection, Mapping
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from scipy.spatial.transform import Rotation
 
-from pbd.world import CONTACT_THRESHOLD
+from pbd.world import CONTACT_THRESHOLD, CollisionWorld
 
 
 @dataclass(frozen=True, eq=False)
@@ -86,3 +88,133 @@ def project_contact(
         T[:3, 3] += step * u
         d = float(signed_distance(T))
     return ContactProjection(bool(0.0 <= d <= threshold), T, d, it)
+
+
+class PlacementSettler:
+    """Where a released object comes to rest on its support (§3.4.1 contact projection).
+
+    The planner reaches a placing goal with the object held somewhere inside the learned place
+    region: a few millimetres above the table or into it, and tilted by up to the region's
+    spread (learned from demonstrations with vision noise). Released there, the object drops or
+    pops up and levels out in the physics replay, and the constraints of the following
+    arcs (the hand's retreat relative to the object, the object's pose in the world) then hold
+    for a pose the plan never had. The settled pose is what the plan should use after the
+    release:
+
+    1. *Level*: an object that was put down within ``upright_tol`` of the orientation it stood
+       in at the start (up to a rotation about the vertical) is turned back onto that resting
+       face, keeping its yaw; one put down otherwise keeps its orientation.
+    2. *Drop*: :func:`project_contact` moves it along gravity until it touches (within
+       ``threshold``) the floor or another instance at its current pose.
+
+    A projection that finds no support within ``max_drop`` (or that cannot back out of a
+    penetration, e.g. into a wall) leaves the pose where the hand released it.
+
+    Parameters
+    ----------
+    world : CollisionWorld
+        The scene's instances and supports (a floor) as bodies, used for distance queries
+        only (each call moves its instances to their rest or ``moved`` poses).
+    rest_poses : mapping str -> ndarray (4, 4)
+        Each instance's pose at the start: where it is unless moved, and the orientation it
+        is levelled back to.
+    upright_tol : float
+        Largest tilt from the resting orientation that is levelled, rad.
+    threshold : float
+        Contact threshold of the drop, m: the pose ends 0 to ``threshold`` above its support,
+        half of it when it had to move (the default 2 mm gives the 1 mm a scene puts between an
+        object and what it stands ``on``).
+    max_drop : float
+        Largest translation of the drop, m.
+    """
+
+    def __init__(
+        self,
+        world: CollisionWorld,
+        rest_poses: Mapping[str, ArrayLike],
+        *,
+        upright_tol: float = math.radians(10.0),
+        threshold: float = 2e-3,
+        max_drop: float = 0.05,
+    ):
+        self.world = world
+        self.rest_poses = {k: np.asarray(v, dtype=np.float64) for k, v in rest_poses.items()}
+        self.upright_tol = float(upright_tol)
+        self.threshold = float(threshold)
+        self.max_drop = float(max_drop)
+        self._cache: dict[tuple, NDArray[np.float64]] = {}
+
+    def level(self, name: str, T_w_o: ArrayLike) -> NDArray[np.float64]:
+        """``T_w_o`` turned back onto the face ``name`` rested on (see the class docstring)."""
+        T = np.array(T_w_o, dtype=np.float64)
+        R0 = self.rest_poses.get(name)
+        if R0 is None:
+            return T
+        up = np.array([0.0, 0.0, 1.0])
+        # The object axis that pointed up at rest, where it points now.
+        v = T[:3, :3] @ (R0[:3, :3].T @ up)
+        axis = np.cross(v, up)
+        sin = float(np.linalg.norm(axis))
+        tilt = math.atan2(sin, float(v @ up))
+        if sin < 1e-12 or tilt > self.upright_tol:
+            return T
+        R = Rotation.from_rotvec(axis / sin * tilt).as_matrix()
+        T[:3, :3] = R @ T[:3, :3]
+        return T
+
+    def __call__(
+        self,
+        name: str,
+        T_w_o: ArrayLike,
+        moved: Mapping[str, ArrayLike] | None = None,
+        held: Collection[str] = (),
+    ) -> NDArray[np.float64]:
+        """The settled pose ``(4, 4)`` of ``name`` released at ``T_w_o`` ``(4, 4)``.
+
+        ``moved`` gives the poses of instances that are no longer where they rested (objects
+        put down earlier); instances in ``held`` (carried by another hand) are no support.
+        """
+        T_held = np.asarray(T_w_o, dtype=np.float64)
+        if name not in self.world:
+            return T_held.copy()
+        moved = dict(moved or {})
+        held = set(held)
+        bodies = [b for b in self.world.bodies if b != name and b not in held]
+        key = (
+            name,
+            T_held.round(9).tobytes(),
+            tuple(sorted(held)),
+            tuple((o, np.asarray(moved[o]).round(9).tobytes()) for o in sorted(moved)),
+        )
+        hit = self._cache.get(key)
+        if hit is not None:
+            return hit.copy()
+        self.world.set_poses(
+            {b: moved.get(b, self.rest_poses[b]) for b in bodies if b in self.rest_poses}
+        )
+
+        def signed_distance(T: NDArray[np.float64]) -> float:
+            self.world.set_pose(name, T)
+            return min(self.world.distance(name, b).distance for b in bodies)
+
+        out = T_held.copy()
+        if bodies:
+            res = project_contact(
+                self.level(name, T_held),
+                signed_distance,
+                threshold=self.threshold,
+                max_travel=self.max_drop,
+            )
+            if res.success:
+                out = res.T
+                # Rest at half the threshold (the scene's 1 mm), not anywhere in [0, threshold]:
+                # an object released just touching would otherwise be planned 1 mm below
+                # where physics holds it.
+                target = 0.5 * self.threshold
+                if abs(res.distance - target) > 1e-5:
+                    T = out.copy()
+                    T[2, 3] += target - res.distance
+                    if 0.0 <= signed_distance(T) <= self.threshold:
+                        out = T
+        self._cache[key] = out
+        return out.copy()

@@ -146,6 +146,9 @@ class PlanContext:
 
 
 CollisionFactory = Callable[[PlanContext], Callable[[NDArray[np.float64]], bool]]
+Settle = Callable[
+    [str, NDArray[np.float64], Mapping[str, NDArray[np.float64]], set[str]], NDArray[np.float64]
+]
 
 
 class GraphPlanner:
@@ -198,6 +201,11 @@ class GraphPlanner:
         hand regions relative to the placed object and to the rest of the scene intersect
         (:meth:`GoalSampler.pose_feasibility`); the first ``lookahead_keep`` goals that pass
         are kept (else those with the lowest score). 0 disables the lookahead.
+    settle : callable ``(object, T_w_o, moved, held) -> T_w_o``, optional
+        Where an object released at ``T_w_o`` ``(4, 4)`` comes to rest, given the poses of
+        the objects put down earlier (``moved``, a mapping) and the objects still carried
+        (``held``, a set); e.g. :class:`~pbd.planning.PlacementSettler`. Default: where the
+        hand lets go.
     """
 
     def __init__(
@@ -226,6 +234,7 @@ class GraphPlanner:
         goal_rounds: int = 1,
         lookahead_keep: int = 3,
         min_goals: int | None = None,
+        settle: Settle | None = None,
     ):
         if backend not in ("cbirrt", "ompl"):
             raise ValueError(f"backend must be 'cbirrt' or 'ompl', got {backend!r}")
@@ -258,6 +267,7 @@ class GraphPlanner:
         self.goal_rounds = int(goal_rounds)
         self.lookahead_keep = int(lookahead_keep)
         self.min_goals = min_goals
+        self.settle = settle
 
     def _compile(
         self, constraints: Sequence, resolver: FrameResolver | None = None, skip=frozenset()
@@ -298,7 +308,10 @@ class GraphPlanner:
                     changed = True
                 elif g.place == nid and g.object in att:
                     frame, T_f_o = att.pop(g.object)
-                    poses[g.object] = ctx.resolver.poses([frame], q[None])[0, 0] @ T_f_o
+                    T_w_o = ctx.resolver.poses([frame], q[None])[0, 0] @ T_f_o
+                    if self.settle is not None:
+                        T_w_o = self.settle(g.object, T_w_o, poses, set(att))
+                    poses[g.object] = T_w_o
                     changed = True
             if changed or j == level - 1:
                 ctx = PlanContext(

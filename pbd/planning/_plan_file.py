@@ -12,7 +12,8 @@ DESIGN §4.5, §6; thesis §3.4, §5.2).
   with tolerance 1e-3), the largest step of any robot frame (m, deg) and collisions at every
   dense sample;
 * ``replay``: the plan executed in pybullet physics (:func:`pbd.simulation.replay`) and the
-  constraints checked on the simulated states (tolerance 1 cm / rad);
+  constraints checked on the simulated states (tolerance 1 cm, 2° for orientations and
+  directions: :data:`REPLAY_TOL`, :data:`REPLAY_ANGLE_TOL`);
 * ``grasp_quality``: ε of the robot hand closed on the object at each Pick goal against the
   model's bound;
 * ``deferred``: the model constraints not planned (finger, force, contact, preshape: the relax
@@ -57,7 +58,14 @@ from pbd.world import Robot, Scene, load_robot, load_scene, scene_path
 __all__ = ["add_plan_arguments", "one_line", "path_check", "plan_to_file", "run_plan_args"]
 
 PATH_TOL = 1e-3
+#: Replay tolerances, m and rad. Physics turns a released object where the plan has it still:
+#: dropped from 4 mm with a 3° tilt (the learned pour-in place regions allow both) a bottle
+#: comes to rest 0.8° off its levelled pose with no robot near it
+#: (``benchmarks/release_settle.py``), and 1.2-1.9° with the opening hand around it in the
+#: learned pour-in replays, while the orientation regions that then constrain the retreating
+#: hand relative to it are a few tenths of a degree wide (vision noise of the demonstrations).
 REPLAY_TOL = 1e-2
+REPLAY_ANGLE_TOL = math.radians(2.0)
 
 
 def _load_scene(scene: str | os.PathLike[str]) -> Scene:
@@ -172,7 +180,7 @@ def replay_check(
     try:
         with PhysicsWorld(scene, robot) as world:
             rr = replay(world, plan, allowed_contacts=allowed, touch_from=sp.touch_from)
-        rchk = check_constraints(rr, windows, builder, tol=REPLAY_TOL)
+        rchk = check_constraints(rr, windows, builder, tol=REPLAY_TOL, angle_tol=REPLAY_ANGLE_TOL)
     except PbdError as exc:
         return {"success": False, "reason": f"replay failed: {exc}"}
     return {
@@ -181,7 +189,11 @@ def replay_check(
         "max_tcp_error": round(float(rr.tcp_error.max()), 6),
         "max_joint_error": round(float(rr.joint_error.max()), 6),
         "contacts": len(rr.contacts),
-        "constraints": {**_check_dict(rchk), "tolerance": REPLAY_TOL},
+        "constraints": {
+            **_check_dict(rchk),
+            "tolerance": REPLAY_TOL,
+            "angle_tolerance": round(REPLAY_ANGLE_TOL, 6),
+        },
     }
 
 

@@ -33,6 +33,7 @@ from pbd._threads import with_single_blas_thread
 from pbd.constraints import PositionConstraint
 from pbd.graph import StrategyGraph
 from pbd.io import Attachment, Plan, PlanRegion, densify
+from pbd.planning._contact import PlacementSettler
 from pbd.planning._graph import GraphPlanner, PlanContext, PlanResult
 from pbd.planning._mapping import GraspEvent, RobotMapping, map_to_robot
 from pbd.planning._state import FrameResolver
@@ -96,16 +97,21 @@ class SceneCollision:
         Instances closer than this to a grasped object at the start are its support (their
         contacts with it are allowed), m.
     contact_depth : float
-        How deep a carried object may penetrate another instance, m: placing it on (or sliding
-        it along) a support is contact; deeper is passing through (a bottle through a crate
-        wall). Default: the 5 mm contact threshold of §4.1.2. Contacts between instances that
-        are not carried are the scene's own (objects resting on each other) and never count.
+        How deep a carried object may penetrate another instance from above, m: placing it on
+        (or sliding it along) a support is contact; deeper, or sideways, is passing through (a
+        bottle through a crate wall, see :meth:`_support_contact`). Default: the 5 mm contact
+        threshold of §4.1.2. Contacts between instances that are not carried are the scene's
+        own (objects resting on each other) and never count.
     clearance : float
         How close robot links may come to an object the robot will grasp while the hand may
         not touch it (and to its other links always), m. Physics tracking puts the arm a few
         millimetres off the plan: with zero clearance 4 of 100 learned pringles grasps grazed
         the object in the replay (0.1-3.7 mm).
     """
+
+    #: Overlap left after the support lift that still counts as resolved (touching; fcl's
+    #: contact depth of shapes that just touch is ~0), m.
+    LIFT_TOL = 1e-6
 
     def __init__(
         self,
@@ -204,18 +210,43 @@ class SceneCollision:
         self, pairs: Sequence[tuple[str, str]], attached: Collection[str]
     ) -> list[tuple[str, str]]:
         """The colliding ``pairs`` that count: any with a robot link or the floor, and those
-        of a carried (``attached``) object deeper than :attr:`contact_depth` in another
-        instance."""
+        of a carried (``attached``) object with another instance that are no support contact
+        (:meth:`_support_contact`)."""
         inst = set(self.instances)
         out = []
         for a, b in pairs:
             if a in inst and b in inst:
                 if not (a in attached or b in attached):
                     continue
-                if self.world.distance(a, b).distance >= -self.contact_depth:
+                if self._support_contact(a, b, attached):
                     continue
             out.append((a, b))
         return out
+
+    def _support_contact(self, a: str, b: str, attached: Collection[str]) -> bool:
+        """Whether the overlap of instances ``a`` and ``b`` (at least one carried) is a support
+        contact: at most :attr:`contact_depth` deep and gone when the carried one is lifted by
+        :attr:`contact_depth` along world +z. A bottle on a pocket floor passes, one grazing a
+        pocket wall does not (lifting leaves it in the wall), though floor and walls are one
+        instance; the planner let descents graze the walls of a 4 mm pocket clearance by up to
+        5 mm, and in the physics replay the bottle stuck there. Two carried objects keep the
+        depth rule alone (neither can be moved apart here: attached poses follow their link).
+        """
+        if self.world.distance(a, b).distance < -self.contact_depth:
+            return False
+        if a in attached and b in attached:
+            return True
+        # Lift the carried object relative to the other by lowering the other.
+        low = b if a in attached else a
+        T = self.world.pose(low)
+        T_low = T.copy()
+        T_low[2, 3] -= self.contact_depth
+        self.world.set_poses({low: T_low})
+        try:
+            lifted = self.world.distance(a, b).distance
+        finally:
+            self.world.set_poses({low: T})
+        return lifted > -self.LIFT_TOL
 
     def plan_collisions(
         self, plan: Plan, touch_from: Mapping[str, float] | None = None
@@ -265,6 +296,77 @@ class SceneCollision:
             if self.world.distance(a, b).distance < self.clearance:
                 return False
         return True
+
+
+class HeldClearance:
+    """Keeps a carried object off the instances it stood on at the start.
+
+    :class:`SceneCollision` lets a carried object touch its start support (the cup the left
+    hand holds on the table while the right hand pours, pour-in). The learned regions of such
+    an object reach a few millimetres into the table (vision noise of the demonstrations), and
+    a plan that presses a welded object into the table makes the physics replay push it back:
+    the held cup then tilted 1-3° against the hand, beyond the tight orientation regions of
+    the pour. The planner therefore keeps carried objects ``gap`` off their start supports
+    (the scene puts resting objects 1 mm over what they stand on; physics holds them there).
+
+    Parameters
+    ----------
+    world : CollisionWorld
+        The scene's instances as bodies (e.g. a :class:`PlacementSettler`'s world; each check
+        moves the carried object and its supports to their poses).
+    rest_poses : mapping str -> ndarray (4, 4)
+        Instance poses at the start (supports not moved by the plan stay there).
+    supports : mapping str -> sequence of str
+        Carried object -> the instances it stood on.
+    gap : float
+        Smallest distance of a carried object to its start supports, m (less than the
+        scene's 1 mm, so that an object lifted from rest is clear).
+    """
+
+    def __init__(
+        self,
+        world: CollisionWorld,
+        rest_poses: Mapping[str, NDArray[np.float64]],
+        supports: Mapping[str, Sequence[str]],
+        gap: float = 8e-4,
+    ):
+        self.world = world
+        self.rest_poses = dict(rest_poses)
+        self.supports = {o: tuple(b for b in s if b in world) for o, s in supports.items()}
+        self.supports = {o: s for o, s in self.supports.items() if s}
+        self.gap = float(gap)
+
+    def checker(self, ctx: PlanContext):  # noqa: ANN201 - a closure q -> bool, or None
+        """``q (dof,) -> bool`` for the objects ``ctx`` attaches (None: none has a support)."""
+        items = [
+            (o, frame, np.asarray(T_f_o, dtype=np.float64), self.supports[o])
+            for o, (frame, T_f_o) in ctx.attachments.items()
+            if o in self.supports and o in self.world
+        ]
+        if not items:
+            return None
+        frames = [f for _, f, _, _ in items]
+        pairs = [[(o, s) for s in sup] for o, _, _, sup in items]
+        at = {
+            s: np.asarray(ctx.object_poses.get(s, self.rest_poses[s]), dtype=np.float64)
+            for *_, sup in items
+            for s in sup
+        }
+
+        # Lowered by the gap, a carried object must not overlap its supports: a boolean
+        # overlap test on the few shape pairs whose boxes meet, not a distance over all of
+        # them (the cup's 57 convex pieces made that 0.2 ms per check).
+        down = np.eye(4)
+        down[2, 3] = -self.gap
+        every = [p for prs in pairs for p in prs]
+
+        def clear(q: NDArray[np.float64]) -> bool:
+            P = ctx.resolver.poses(frames, np.asarray(q, dtype=np.float64)[None])[0]
+            low = {o: down @ P[k] @ T_f_o for k, (o, _, T_f_o, _) in enumerate(items)}
+            self.world.set_poses(at | low)
+            return not self.world.in_collision(every)
+
+        return clear
 
 
 def free_start(
@@ -451,6 +553,39 @@ def robot_grasp_quality(
     return float(eps), res.q
 
 
+def start_supports(
+    world: CollisionWorld, grasps: Sequence[GraspEvent], margin: float = 0.005
+) -> dict[str, list[str]]:
+    """Grasped object -> the bodies of ``world`` (at their current, resting poses) within
+    ``margin`` (m) of it: what it stands on."""
+    out: dict[str, list[str]] = {}
+    for g in grasps:
+        if g.object in world and g.object not in out:
+            out[g.object] = [
+                b
+                for b in world.bodies
+                if b != g.object and world.distance(g.object, b).distance < margin
+            ]
+    return out
+
+
+def placement_settler(scene: Scene) -> PlacementSettler:
+    """A :class:`PlacementSettler` over ``scene``'s instances and the floor (the replay's
+    plane), for where the objects the robot puts down come to rest."""
+    world = CollisionWorld()
+    models = scene.models
+    rest = scene.object_poses()
+    for inst in scene.names:
+        if models[inst].shapes:
+            world.add_body(inst, models[inst].shapes, rest[inst], group="scene")
+    T_floor = np.eye(4)
+    T_floor[2, 3] = -FLOOR_THICKNESS / 2
+    world.add_body(
+        FLOOR, [Shape("box", (FLOOR_SIZE, FLOOR_SIZE, FLOOR_THICKNESS))], T_floor, group="scene"
+    )
+    return PlacementSettler(world, rest)
+
+
 @with_single_blas_thread
 def plan_in_scene(
     graph: StrategyGraph,
@@ -467,6 +602,7 @@ def plan_in_scene(
     goal_rounds: int = 3,
     tol: float = PLAN_TOL,
     min_goals: int | None = 4,
+    held_gap: float | None = None,
 ) -> ScenePlan:
     """Plan ``graph`` for ``robot`` in ``scene`` (module docstring); failures are results.
 
@@ -493,12 +629,36 @@ def plan_in_scene(
         found (None: at ``max_goals`` or ``goal_time`` only). On learned pour-in the pour nodes
         (about 240 constraints) found 2-8 goals in their full 2 s while the segment planner
         connected to the first goal it tried.
+    held_gap : float, optional
+        Keep carried objects this far (m) off what they stood on at the start
+        (:class:`HeldClearance`); None (default) lets them touch it, as
+        :class:`SceneCollision` does. Put-down objects settle onto their support
+        (:class:`~pbd.planning.PlacementSettler`) in the planner's context and in the plan.
     """
     mapping = map_to_robot(graph, robot)
     kin = robot.kinematics()
     resolver = FrameResolver(kin, scene.frame_tree(), T_w_root=scene.robot.T_world_base)
     sides = mapping.sides or tuple(robot.arms)[:1]
     coll = SceneCollision(robot, scene, resolver, mapping.grasps)
+    settler = placement_settler(scene)
+    held = (
+        HeldClearance(
+            settler.world,
+            settler.rest_poses,
+            start_supports(settler.world, mapping.grasps),
+            gap=held_gap,
+        )
+        if held_gap is not None
+        else None
+    )
+
+    def collision_factory(ctx: PlanContext):  # noqa: ANN202 - q -> bool
+        free = coll.checker(ctx)
+        clear = held.checker(ctx) if held is not None else None
+        if clear is None:
+            return free
+        return lambda q: free(q) and clear(q)
+
     q_start = robot.home.copy()
     jidx = {j: i for i, j in enumerate(robot.joint_names)}
     for j, v in scene.robot.configuration.items():
@@ -519,10 +679,11 @@ def plan_in_scene(
         time_limit=time_limit,
         grasps=mapping.grasps,
         start_frames=mapping.start_frames,
-        collision_factory=coll.checker,
+        collision_factory=collision_factory,
         goal_rounds=goal_rounds,
         tol=tol,
         min_goals=min_goals,
+        settle=settler,
     )
     res = planner.plan(mapping.graph, q_start, rng=seed)
     paths = [sg.path for sg in res.segments] or [q_start[None]]
@@ -533,21 +694,35 @@ def plan_in_scene(
         for s in res.segments
         if s.from_node is not None
     )
-    # Object poses: at rest, or following their hand frame while attached.
+    # Object poses: at rest, following their hand frame while attached, and where they settle
+    # once put down (as the planner assumed). Earlier placements first: a later one may rest
+    # on them.
     rest = scene.object_poses()
     attachments = []
     obj_poses = {o: np.repeat(T[None], times.size, axis=0) for o, T in rest.items()}
-    for g in mapping.grasps:
-        if g.pick not in node_times or g.object not in rest:
+    spans = {
+        g.object: (
+            node_times[g.pick],
+            node_times.get(g.place, float(times[-1])) if g.place else float(times[-1]),
+        )
+        for g in mapping.grasps
+        if g.pick in node_times and g.object in rest
+    }
+    for g in sorted(mapping.grasps, key=lambda g: spans.get(g.object, (0.0, np.inf))[1]):
+        if g.object not in spans:
             continue
-        t0 = node_times[g.pick]
-        t1 = node_times.get(g.place, float(times[-1])) if g.place else float(times[-1])
+        t0, t1 = spans[g.object]
         i0 = int(np.searchsorted(times, t0))
         i1 = int(np.searchsorted(times, t1))
         F = resolver.poses([g.frame], Q)[:, 0]
         T_f_o = invert_transform(F[i0]) @ obj_poses[g.object][i0]
         obj_poses[g.object][i0 : i1 + 1] = F[i0 : i1 + 1] @ T_f_o
-        obj_poses[g.object][i1 + 1 :] = obj_poses[g.object][i1]
+        T_put = obj_poses[g.object][i1]
+        if g.place in node_times:
+            held = {o for o, (a, b) in spans.items() if o != g.object and a <= t1 < b}
+            moved = {o: T[i1] for o, T in obj_poses.items() if o != g.object and o not in held}
+            T_put = settler(g.object, T_put, moved, held)
+        obj_poses[g.object][i1 + 1 :] = T_put
         attachments.append(Attachment(g.object, g.frame, t0, t1))
     # Regions of the planned position constraints with fixed reference frames.
     regions = []

@@ -24,10 +24,19 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from pbd._errors import PbdError
-from pbd.constraints import ArrayWorldState, Constraint, WorldState
+from pbd.constraints import (
+    ArrayWorldState,
+    Constraint,
+    DirectionConstraint,
+    OrientationConstraint,
+    WorldState,
+)
 from pbd.io import Plan, write_plan
 from pbd.simulation._replay import ReplayResult
 from pbd.world import WORLD, Robot, Scene
+
+#: Constraint types whose regions are in radians (``angle_tol`` of :func:`check_constraints`).
+_ANGULAR = (OrientationConstraint, DirectionConstraint)
 
 StateBuilder = Callable[[ReplayResult, NDArray[np.intp], Sequence[str]], WorldState]
 
@@ -147,6 +156,7 @@ def check_constraints(
     state_builder: StateBuilder,
     *,
     tol: float = 1e-3,
+    angle_tol: float | None = None,
 ) -> ConstraintCheck:
     """Check that constraint sets hold on the replayed states in their time windows.
 
@@ -159,6 +169,8 @@ def check_constraints(
         E.g. a :class:`ReplayStateBuilder`.
     tol : float
         Distance (region units: m, rad) within which a value counts as inside its region.
+    angle_tol : float, optional
+        Tolerance of the orientation and direction constraints (rad), default ``tol``.
 
     Returns
     -------
@@ -178,7 +190,8 @@ def check_constraints(
         for c in constraints:
             try:
                 st = state if state is not None else state_builder(replay, idx, list(c.frames))
-                sat = np.asarray(c.satisfied(st, tol), dtype=bool)
+                t = angle_tol if angle_tol is not None and isinstance(c, _ANGULAR) else tol
+                sat = np.asarray(c.satisfied(st, t), dtype=bool)
                 dist = np.asarray(c.distance(st), dtype=np.float64)
             except PbdError as exc:
                 outcomes.append(

@@ -126,6 +126,8 @@ class PhysicsWorld:
         self.scene = scene
         self.robot = robot
         self.time_step = float(time_step)
+        # Released object uid -> (robot link, object link) pairs still overlapping (detach).
+        self._overlapping: dict[int, set[tuple[int, int]]] = {}
         self.client = BulletClient(connection_mode=pybullet.GUI if gui else pybullet.DIRECT)
         c = self.client
         try:
@@ -367,13 +369,45 @@ class PhysicsWorld:
             childFrameOrientation=[0.0, 0.0, 0.0, 1.0],
         )
         c.changeConstraint(cid, maxForce=float(max_force))
+        self._overlapping.pop(uid, None)
         self._set_robot_collision(uid, False)
         return cid
 
     def detach(self, name: str, constraint_id: int) -> None:
-        """Remove a grasp constraint and re-enable collisions between object and robot."""
-        self.client.removeConstraint(constraint_id)
-        self._set_robot_collision(self._body(name), True)
+        """Remove a grasp constraint; collisions between object and robot come back link pair
+        by link pair as soon as the pair does not overlap.
+
+        The hand model's fingers close into the object at a grasp (attach switches their
+        collisions off). Switching an overlapping pair back on at the release makes pybullet
+        push the two apart within a step: in the learned pour-in replays that flung the
+        released bottle 1-2° off its resting pose. Pairs that overlap at the release are
+        switched on by :meth:`step` once they are apart (the fingers open).
+        """
+        c = self.client
+        c.removeConstraint(constraint_id)
+        uid = self._body(name)
+        pending = set()
+        for link in range(-1, c.getNumJoints(self.robot_id)):
+            for ol in range(-1, c.getNumJoints(uid)):
+                if c.getClosestPoints(self.robot_id, uid, 0.0, linkIndexA=link, linkIndexB=ol):
+                    pending.add((link, ol))
+                else:
+                    c.setCollisionFilterPair(self.robot_id, uid, link, ol, 1)
+        if pending:
+            self._overlapping[uid] = pending
+        else:
+            self._overlapping.pop(uid, None)
+
+    def _enable_separated(self) -> None:
+        """Switch on the robot-object collision pairs left off at a release once apart."""
+        c = self.client
+        for uid, pairs in list(self._overlapping.items()):
+            for link, ol in list(pairs):
+                if not c.getClosestPoints(self.robot_id, uid, 0.0, linkIndexA=link, linkIndexB=ol):
+                    c.setCollisionFilterPair(self.robot_id, uid, link, ol, 1)
+                    pairs.discard((link, ol))
+            if not pairs:
+                del self._overlapping[uid]
 
     def _set_robot_collision(self, uid: int, enable: bool) -> None:
         c = self.client
@@ -504,6 +538,8 @@ class PhysicsWorld:
     def step(self) -> None:
         """One simulation step of :attr:`time_step` s."""
         self.client.stepSimulation()
+        if self._overlapping:
+            self._enable_separated()
 
 
 def load_scene_text(text: str, where: str = "scene.yaml") -> Scene:

@@ -140,7 +140,17 @@ def test_closed_hand_around_an_attached_object_does_not_fight_the_grasp(tmp_path
         assert res.joint_error.max() < 0.01
         lift = res.object_poses["cylinder"][-1, 2, 3] - res.object_poses["cylinder"][0, 2, 3]
         assert lift == pytest.approx(0.15, abs=5e-3)
-        # Once the grasp is released (end of the replay) the hand collides with it again.
+        # Released (end of the replay) inside the closed hand: the overlapping finger and
+        # wrist pairs stay off, so no contact pushes the object out of the hand ...
+        T_rel = world.object_pose("cylinder")
+        world.step()
+        assert not any(c.body_b == "cylinder" for c in world.contacts("robot"))
+        # ... and once apart, the hand collides with it again.
+        T_away = T_rel.copy()
+        T_away[:3, 3] += [0.0, 0.0, 1.0]
+        world.set_object_pose("cylinder", T_away)
+        world.step()
+        world.set_object_pose("cylinder", T_rel)
         world.step()
         assert any(c.body_b == "cylinder" for c in world.contacts("robot"))
 
