@@ -59,6 +59,7 @@ from pbd.planning._plan_file import (
     path_check,
     plan_to_file,
     replay_check,
+    replay_supports,
     run_plan_args,
 )
 from pbd.planning._problem import ConstrainedProblem, task_space_resolution
@@ -99,6 +100,7 @@ __all__ = [
     "one_line",
     "path_check",
     "replay_check",
+    "replay_supports",
     "plan_to_file",
     "run_plan_args",
     "ScenePlan",

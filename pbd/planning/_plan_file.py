@@ -34,6 +34,7 @@ import os
 import sys
 import tempfile
 import time
+from collections.abc import Collection
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -44,7 +45,7 @@ import yaml
 from pbd._errors import PbdError
 from pbd.graph import StrategyGraph, load_graph
 from pbd.io import plan_metadata, step_sizes
-from pbd.planning._robot_plan import plan_in_scene
+from pbd.planning._robot_plan import placement_settler, plan_in_scene
 from pbd.simulation import (
     PhysicsWorld,
     ReplayResult,
@@ -55,7 +56,14 @@ from pbd.simulation import (
 )
 from pbd.world import Robot, Scene, load_robot, load_scene, scene_path
 
-__all__ = ["add_plan_arguments", "one_line", "path_check", "plan_to_file", "run_plan_args"]
+__all__ = [
+    "add_plan_arguments",
+    "one_line",
+    "path_check",
+    "plan_to_file",
+    "replay_supports",
+    "run_plan_args",
+]
 
 PATH_TOL = 1e-3
 #: Replay tolerances, m and rad. Physics turns a released object where the plan has it still:
@@ -153,6 +161,25 @@ def path_check(
     return windows, builder, doc
 
 
+def replay_supports(
+    scene: Scene, plan: Any, objects: Collection[str], margin: float = 0.005
+) -> list[tuple[str, str]]:
+    """``(object, body)`` pairs: the scene bodies (and ``floor``) within ``margin`` (m) of each
+    of ``objects`` at the plan's first and last object poses (what it stood on and where it
+    was put down)."""
+    world = placement_settler(scene).world
+    pairs: set[tuple[str, str]] = set()
+    for k in (0, -1):
+        world.set_poses({o: T[k] for o, T in plan.object_poses.items() if o in world})
+        for o in objects:
+            if o not in world:
+                continue
+            pairs |= {
+                (o, b) for b in world.bodies if b != o and world.distance(o, b).distance < margin
+            }
+    return sorted(pairs)
+
+
 def replay_check(
     sp: Any,
     robot: Robot,
@@ -163,7 +190,10 @@ def replay_check(
 ) -> dict[str, Any]:
     """Execute ``sp``'s plan with physics (pybullet) and re-check its constraints on the replay.
 
-    Grasped objects may touch anything; other contacts fail the replay. ``windows`` and
+    A grasped object may touch what it stands on at the start and at the end of the plan
+    (:func:`replay_supports`) and, around its pick-up and put-down, anything
+    (:func:`pbd.simulation.replay`'s ``grasp_window``); every other contact fails the replay
+    (a bottle that grazes a crate wall on its way into a pocket). ``windows`` and
     ``builder`` default to those of :func:`path_check`. Returns the ``replay`` dict of the plan
     summary: ``success`` (the replay's own verdict: tracking and contacts), ``reason``, tracking
     errors, contacts and ``constraints`` (violations at :data:`REPLAY_TOL`); a replay that
@@ -174,9 +204,7 @@ def replay_check(
         windows = _windows(sp.mapping.graph, sp)
         builder = ReplayStateBuilder(robot, scene, extra_poses=sp.start_poses)
     grasped = {g.object for g in sp.mapping.grasps}
-    allowed = [(o, b) for o in grasped for b in scene.names if b != o] + [
-        (o, "floor") for o in grasped
-    ]
+    allowed = replay_supports(scene, plan, grasped)
     try:
         with PhysicsWorld(scene, robot) as world:
             rr = replay(world, plan, allowed_contacts=allowed, touch_from=sp.touch_from)

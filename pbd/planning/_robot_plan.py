@@ -107,6 +107,11 @@ class SceneCollision:
         not touch it (and to its other links always), m. Physics tracking puts the arm a few
         millimetres off the plan: with zero clearance 4 of 100 learned pringles grasps grazed
         the object in the replay (0.1-3.7 mm).
+    carry_clearance : float
+        How close a carried object may come to another instance beside it, m (support contacts
+        exempt, :meth:`_carry_clear`). The replayed bottle runs 1-3 mm and up to 1° off the
+        plan; with zero clearance 4 of 24 learned bottle-in-crate plans caught the bottle on a
+        pocket rim (13 mm clearance each side) in the replay.
     """
 
     #: Overlap left after the support lift that still counts as resolved (touching; fcl's
@@ -122,6 +127,7 @@ class SceneCollision:
         support_margin: float = 0.005,
         contact_depth: float = 0.005,
         clearance: float = 0.002,
+        carry_clearance: float = 0.003,
     ):
         self.robot = robot
         self.contact_depth = float(contact_depth)
@@ -165,6 +171,7 @@ class SceneCollision:
         self.carried = sorted({g.object for g in grasps if g.object in self.world})
         self.world.disallow([(c, o) for c in self.carried for o in self.instances if o != c])
         self.clearance = float(clearance)
+        self.carry_clearance = float(carry_clearance)
         self._clear_pairs = [(ln, c) for c in self.carried for ln in self.links]
         self.world.allow(allowed)
         self.frame_links = {f.name: (f.link, f.T_link_frame) for f in robot.frames.values()}
@@ -236,17 +243,40 @@ class SceneCollision:
             return False
         if a in attached and b in attached:
             return True
-        # Lift the carried object relative to the other by lowering the other.
+        return self._lifted_distance(a, b, attached, self.contact_depth) > -self.LIFT_TOL
+
+    def _lifted_distance(self, a: str, b: str, attached: Collection[str], dz: float) -> float:
+        """Signed distance of instances ``a`` and ``b`` (one of them carried) with the carried
+        one lifted by ``dz`` (m, world +z); the poses are restored."""
+        # Lift the carried object relative to the other by lowering the other (an attached
+        # object's pose follows its link).
         low = b if a in attached else a
         T = self.world.pose(low)
         T_low = T.copy()
-        T_low[2, 3] -= self.contact_depth
+        T_low[2, 3] -= dz
         self.world.set_poses({low: T_low})
         try:
-            lifted = self.world.distance(a, b).distance
+            return self.world.distance(a, b).distance
         finally:
             self.world.set_poses({low: T})
-        return lifted > -self.LIFT_TOL
+
+    def _carry_clear(self, attached: Collection[str]) -> bool:
+        """Whether every carried (``attached``) object keeps :attr:`carry_clearance` from the
+        other instances (pairs not allowed), measured with it lifted by :attr:`contact_depth` +
+        :attr:`carry_clearance`: a floor it stands on (a support contact) is then that far away,
+        a wall beside it as near as without the lift. Two carried objects are exempt."""
+        if self.carry_clearance <= 0 or not attached:
+            return True
+        inst = set(self.instances)
+        carried = [c for c in attached if c in inst]
+        pairs = [(c, o) for c in carried for o in inst if o not in attached]
+        lift = self.contact_depth + self.carry_clearance
+        for a, b in self.world.candidate_pairs(pairs, margin=self.carry_clearance):
+            if self.world.distance(a, b).distance >= self.carry_clearance:
+                continue
+            if self._lifted_distance(a, b, attached, lift) < self.carry_clearance - self.LIFT_TOL:
+                return False
+        return True
 
     def plan_collisions(
         self, plan: Plan, touch_from: Mapping[str, float] | None = None
@@ -280,7 +310,7 @@ class SceneCollision:
                 self.world.colliding_pairs(), ctx.attachments
             ):
                 return False
-            return self._clear(ctx.attachments)
+            return self._clear(ctx.attachments) and self._carry_clear(ctx.attachments)
 
         return free
 
@@ -415,45 +445,59 @@ def timed_path(
     segments: Sequence[NDArray[np.float64]],
     joint_speed: float = 0.5,
     min_segment_time: float = 0.5,
+    pause: float = 0.2,
+    sample_time: float = 0.05,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.intp]]:
-    """Concatenate segment paths and time them.
+    """Concatenate segment paths and time them, coming to rest at every segment end.
 
     Returns ``(times (n,), Q (n, dof), ends (s,))``: ``ends[k]`` is the sample index at which
-    segment ``k`` ends. Samples within a segment are spaced by their largest joint step; a
-    segment lasts ``max(min_segment_time, length / joint_speed)`` s (single-sample segments
-    get ``min_segment_time`` of standing still).
+    segment ``k`` ends. Each segment follows its path (piecewise linear in joint space, every
+    path sample kept) with a sinusoidal time scaling, ``s(τ) = (1 - cos πτ) / 2`` of the path
+    length (largest joint step), so it starts and ends at rest; its largest joint speed is
+    ``joint_speed`` (rad/s), i.e. it lasts ``max(min_segment_time, π/2 length / joint_speed)``
+    s, sampled at least every ``sample_time`` s. It then holds its end for ``pause`` s, and the
+    segment ends there: the demonstrations pause at every subgoal (§4.1.3), and a hand that
+    lets go or closes while it moves hands the object its velocity (a bottle released at
+    constant joint speed spun 18° about its axis on the table in the physics replay).
+    Single-sample segments stand still for ``min_segment_time``.
     """
-    times: list[NDArray[np.float64]] = []
-    Qs: list[NDArray[np.float64]] = []
+    segs = [np.asarray(P, dtype=np.float64) for P in segments]
+    if not segs:
+        raise ValueError("timed_path needs at least one segment")
+    times: list[NDArray[np.float64]] = [np.zeros(1)]
+    Qs: list[NDArray[np.float64]] = [segs[0][:1]]
     ends = []
     t = 0.0
-    n = 0
-    for k, P in enumerate(segments):
-        P = np.asarray(P, dtype=np.float64)
-        if k > 0:
-            P = np.concatenate([Qs[-1][-1:], P])  # the segment starts where the last ended
-        steps = np.max(np.abs(np.diff(P, axis=0)), axis=1) if len(P) > 1 else np.zeros(0)
-        length = float(steps.sum())
-        dur = max(min_segment_time, length / joint_speed)
-        if length > 0:
-            frac = np.concatenate([[0.0], np.cumsum(steps) / length])
-        else:
-            frac = np.linspace(0.0, 1.0, len(P)) if len(P) > 1 else np.zeros(1)
-        if k == 0:
-            ts = t + frac * dur
-        else:
-            # The shared first sample is dropped; a standing segment keeps one end sample.
-            if len(P) == 1:
-                P = np.concatenate([P, P])
-                frac = np.array([0.0, 1.0])
-            ts = t + frac[1:] * dur
-            P = P[1:]
+    n = 1
+    for k, P in enumerate(segs):
         if k == 0 and len(P) == 1:
-            ts = np.array([t])
-        # Keep times strictly increasing (zero-length steps inside a segment).
+            ends.append(0)  # the start
+            continue
+        P = np.concatenate([Qs[-1][-1:], P])  # the segment starts where the last ended
+        steps = np.max(np.abs(np.diff(P, axis=0)), axis=1)
+        length = float(steps.sum())
+        if length == 0.0:
+            ts = np.array([t + max(min_segment_time, pause)])  # standing still
+            Qk = P[-1:]
+        else:
+            dur = max(min_segment_time, 0.5 * np.pi * length / joint_speed)
+            frac = np.concatenate([[0.0], np.cumsum(steps) / length])
+            tau = np.linspace(0.0, 1.0, max(2, int(np.ceil(dur / sample_time)) + 1))
+            F = np.union1d(frac, 0.5 * (1.0 - np.cos(np.pi * tau)))
+            # Path samples at the fractions F (linear between the planned samples), times
+            # from the inverse scaling; the first is the previous end.
+            seg = np.clip(np.searchsorted(frac, F, side="right") - 1, 0, len(P) - 2)
+            width = np.where(steps[seg] > 0, steps[seg], length) / length
+            w = np.clip((F - frac[seg]) / width, 0.0, 1.0)[:, None]
+            Qk = ((1.0 - w) * P[seg] + w * P[seg + 1])[1:]
+            ts = (t + dur * np.arccos(np.clip(1.0 - 2.0 * F, -1.0, 1.0)) / np.pi)[1:]
+            Qk[-1] = P[-1]
+            if pause > 0:
+                ts = np.concatenate([ts, [ts[-1] + pause]])
+                Qk = np.concatenate([Qk, P[-1:]])
         times.append(ts)
-        Qs.append(P)
-        n += len(P)
+        Qs.append(Qk)
+        n += len(Qk)
         ends.append(n - 1)
         t = float(ts[-1])
     T = np.concatenate(times)

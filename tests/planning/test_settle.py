@@ -189,3 +189,31 @@ def test_a_carried_object_is_kept_off_what_it_stood_on(settler):
     # A support moved away by the plan is no obstacle where it stood.
     gone = {"table": _pose([5.0, 0.0, TABLE_TOP - 0.025])}
     assert held.checker(_held_ctx({"cup": ("hand", np.eye(4))}, gone))(np.array([-0.002]))
+
+
+def test_the_replay_lets_a_grasped_object_touch_only_what_it_stands_on():
+    from types import SimpleNamespace
+
+    from pbd.planning import replay_supports
+
+    scene = load_scene(scene_path("pour_in"))
+    rest = scene.object_poses()
+    # The cup ends on the bottle's top (an odd put-down, but a support there).
+    on_bottle = rest["bottle"].copy()
+    on_bottle[2, 3] += 0.2215
+    plan = SimpleNamespace(
+        object_poses={
+            "cup": np.stack([rest["cup"], on_bottle]),
+            "bottle": np.stack([rest["bottle"], rest["bottle"]]),
+        }
+    )
+    pairs = replay_supports(scene, plan, ["cup"])
+    assert ("cup", "table") in pairs  # where it stood
+    assert ("cup", "bottle") in pairs  # where it was put
+    assert all(o == "cup" for o, _ in pairs) and ("cup", "floor") not in pairs
+    # The bottle carries the cup at the end; standing apart at both ends, it may not touch it.
+    assert replay_supports(scene, plan, ["bottle"]) == [("bottle", "cup"), ("bottle", "table")]
+    moved = rest["cup"].copy()
+    moved[:2, 3] += [0.1, 0.05]
+    plan.object_poses["cup"] = np.stack([rest["cup"], moved])
+    assert replay_supports(scene, plan, ["bottle"]) == [("bottle", "table")]

@@ -120,9 +120,20 @@ def test_timed_path_orders_segments():
     a = np.zeros((1, 2))
     b = np.array([[0.0, 0.0], [0.5, 0.0], [1.0, 0.5]])
     c = np.array([[1.0, 0.5]])
-    t, Q, ends = timed_path([a, b, c], joint_speed=0.5, min_segment_time=0.5)
+    t, Q, ends = timed_path([a, b, c], joint_speed=0.5, min_segment_time=0.5, pause=0.2)
     assert np.all(np.diff(t) > 0)
+    assert ends[0] == 0 and t[0] == 0.0
     np.testing.assert_allclose(Q[ends[1]], [1.0, 0.5])
-    # Segment b moves 1 rad on its largest joint: 2 s; c stands still for 0.5 s.
-    assert t[ends[1]] - t[ends[0]] == pytest.approx(2.0)
+    # Segment b moves 1 rad on its largest joint: at a peak speed of 0.5 rad/s with the
+    # sinusoidal scaling that takes pi s, then it holds for 0.2 s; c stands still for 0.5 s.
+    assert t[ends[1]] - t[ends[0]] == pytest.approx(np.pi + 0.2)
     assert t[ends[2]] - t[ends[1]] == pytest.approx(0.5)
+    # Every planned sample is on the timed path (it follows the planned lines) ...
+    assert all(np.min(np.abs(Q - p).max(axis=1)) < 1e-12 for p in b)
+    # ... at most at the joint speed, starting and ending at rest, and holding at the end.
+    speed = np.abs(np.diff(Q, axis=0)).max(axis=1) / np.diff(t)
+    assert speed.max() == pytest.approx(0.5, rel=0.02)
+    assert speed[0] < 0.05 and speed[ends[1] - 2] < 0.05
+    assert speed[ends[1] - 1] == 0.0
+    # Samples at most 0.05 s apart while moving.
+    assert np.diff(t[: ends[1] - 1]).max() <= 0.05 + 1e-9
