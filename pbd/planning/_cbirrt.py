@@ -148,6 +148,9 @@ class CBiRRT:
         Project uniform random samples onto the constraints before extending towards them
         (as OMPL's projected state sampler does); Berenson's original extends towards the raw
         sample.
+    connect_first : int
+        Before the random search, Extend the start tree straight towards each of the first
+        ``connect_first`` goals (0: Algorithm 9 as published).
     """
 
     def __init__(
@@ -164,6 +167,7 @@ class CBiRRT:
         step: ExtendFn | None = None,
         project_samples: bool = True,
         motion_resolution: float | None = None,
+        connect_first: int = 3,
     ):
         self.problem = problem
         self.epsilon = float(epsilon)
@@ -178,6 +182,7 @@ class CBiRRT:
         self.motion_resolution = (
             0.5 * self.epsilon if motion_resolution is None else float(motion_resolution)
         )
+        self.connect_first = int(connect_first)
 
     # ------------------------------------------------------------------ building blocks
 
@@ -272,6 +277,55 @@ class CBiRRT:
         start_tree = ta
         it = 0
         densify_failures = 0
+
+        def finish(tr_s: Tree, is_: int, tr_g: Tree, ig: int) -> PlannerResult | None:
+            """Smooth and densify the path through a connection; None if it fails."""
+            nonlocal densify_failures
+            nodes_s = tr_s.branch(is_)
+            nodes_g = tr_g.branch(ig)[::-1]
+            raw = np.concatenate([tr_s.Q[nodes_s], tr_g.Q[nodes_g[1:]]])
+            payloads = [tr_s.payload[k] for k in nodes_s] + [tr_g.payload[k] for k in nodes_g[1:]]
+            goal_index = int(goal_ids[tr_g.root[ig]])
+            deadline = t0 + time_limit
+            if self.smoothing_time is not None:
+                now = time.perf_counter()
+                budget = min(self.smoothing_time, max(self.smoothing_min, now - t0))
+                deadline = min(deadline, now + budget)
+            path = self.smooth(raw, smooth_rng, deadline=deadline)
+            dense = densify(p, path)
+            if dense is None and (path.shape != raw.shape or not np.array_equal(path, raw)):
+                # A shortcut that passed the coarse motion check failed at the fine
+                # resolution: the tree path itself may still hold.
+                dense = densify(p, raw)
+            if dense is None:
+                # The connection leaves the constraints (or collides) between its nodes at
+                # the fine resolution: keep searching for another one (a segment of the
+                # learned bottle-in-crate model lost 10 s to one such connection).
+                densify_failures += 1
+                return None
+            return PlannerResult(
+                True,
+                dense,
+                time.perf_counter() - t0,
+                "solved",
+                "cbirrt",
+                it,
+                (tr_s.n, tr_g.n),
+                goal_index,
+                payloads,
+            )
+
+        # Straight at the goals first: most segments of a learned model are short moves that
+        # the first Extend from the start towards a goal already completes (learned pour-in:
+        # 60-400 tree steps per segment otherwise, and smoothing back to nearly a line).
+        for r in range(min(self.connect_first, tb.n)):
+            if time.perf_counter() - t0 >= time_limit:
+                break
+            ia, reached = self.extend(ta, 0, tb.Q[r])
+            if reached:
+                out = finish(ta, ia, tb, r)
+                if out is not None:
+                    return out
         while time.perf_counter() - t0 < time_limit:
             it += 1
             q_rnd = self.sample(rng)
@@ -279,45 +333,12 @@ class CBiRRT:
             q_a = ta.Q[ia].copy()
             ib, reached = self.extend(tb, self._nearest(tb, q_a), q_a)
             if reached:
-                tr_s, is_ = (ta, ia) if ta is start_tree else (tb, ib)
-                tr_g, ig = (tb, ib) if ta is start_tree else (ta, ia)
-                nodes_s = tr_s.branch(is_)
-                nodes_g = tr_g.branch(ig)[::-1]
-                raw = np.concatenate([tr_s.Q[nodes_s], tr_g.Q[nodes_g[1:]]])
-                payloads = [tr_s.payload[k] for k in nodes_s] + [
-                    tr_g.payload[k] for k in nodes_g[1:]
-                ]
-                goal_index = int(goal_ids[tr_g.root[ig]])
-                deadline = t0 + time_limit
-                if self.smoothing_time is not None:
-                    now = time.perf_counter()
-                    budget = min(self.smoothing_time, max(self.smoothing_min, now - t0))
-                    deadline = min(deadline, now + budget)
-                path = self.smooth(raw, smooth_rng, deadline=deadline)
-                dense = densify(p, path)
-                if dense is None and (path.shape != raw.shape or not np.array_equal(path, raw)):
-                    # A shortcut that passed the coarse motion check failed at the fine
-                    # resolution: the tree path itself may still hold.
-                    dense = densify(p, raw)
-                sizes = (start_tree.n, (tb if ta is start_tree else ta).n)
-                if dense is None:
-                    # The connection leaves the constraints (or collides) between its nodes at
-                    # the fine resolution: keep searching for another one (a segment of the
-                    # learned bottle-in-crate model lost 10 s to one such connection).
-                    densify_failures += 1
-                    ta, tb = tb, ta
-                    continue
-                return PlannerResult(
-                    True,
-                    dense,
-                    time.perf_counter() - t0,
-                    "solved",
-                    "cbirrt",
-                    it,
-                    sizes,
-                    goal_index,
-                    payloads,
-                )
+                if ta is start_tree:
+                    out = finish(ta, ia, tb, ib)
+                else:
+                    out = finish(tb, ib, ta, ia)
+                if out is not None:
+                    return out
             ta, tb = tb, ta
         sizes = (start_tree.n, (tb if ta is start_tree else ta).n)
         # Connections were found but none densified: say so rather than "timeout".

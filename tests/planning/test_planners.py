@@ -176,3 +176,36 @@ def test_the_time_spent_smoothing_does_not_shift_the_callers_random_stream():
         assert res.success
         states.append(rng.integers(2**63, size=4))
     np.testing.assert_array_equal(states[0], states[1])
+
+
+def _plane_problem(free=lambda x: True):
+    return ConstrainedProblem(
+        lower=[-1.0, -1.0],
+        upper=[1.0, 1.0],
+        start=[-0.6, 0.0],
+        goals=[[0.6, 0.3], [0.6, -0.3]],
+        function=lambda x: np.zeros(0),
+        jacobian=lambda x: np.zeros((0, 2)),
+        collision_free=free,
+        resolution=0.01,
+    )
+
+
+def test_cbirrt_tries_the_straight_way_to_the_goals_first():
+    # Nothing in the way: the first Extend from the start reaches the first goal, before any
+    # random sample (iteration 0); the path is the straight line.
+    res = CBiRRT(_plane_problem(), epsilon=0.1, smoothing_iterations=0).solve(5.0, rng=0)
+    assert res.success and res.iterations == 0 and res.goal_index == 0
+    d = res.path - res.path[0]
+    u = np.array([1.2, 0.3]) / np.linalg.norm([1.2, 0.3])
+    assert np.abs(d[:, 0] * u[1] - d[:, 1] * u[0]).max() < 1e-9
+    # Algorithm 9 as published samples from the first iteration on.
+    res0 = CBiRRT(_plane_problem(), epsilon=0.1, smoothing_iterations=0, connect_first=0).solve(
+        5.0, rng=0
+    )
+    assert res0.success and res0.iterations >= 1
+    # A wall across the first goal's line (not the second's): the straight try stops at the
+    # wall, the second goal is reached straight.
+    wall = _plane_problem(lambda x: not (abs(x[0]) < 0.05 and 0.05 < x[1] < 1.0))
+    res = CBiRRT(wall, epsilon=0.1, smoothing_iterations=0).solve(5.0, rng=0)
+    assert res.success and res.iterations == 0 and res.goal_index == 1
