@@ -110,8 +110,10 @@ class SceneCollision:
     carry_clearance : float
         How close a carried object may come to another instance beside it, m (support contacts
         exempt, :meth:`_carry_clear`). The replayed bottle runs 1-3 mm and up to 1° off the
-        plan; with zero clearance 4 of 24 learned bottle-in-crate plans caught the bottle on a
-        pocket rim (13 mm clearance each side) in the replay.
+        plan: without a clearance 4 of 24 learned bottle-in-crate plans caught the bottle on a
+        pocket rim (13 mm clearance each side) in the replay, with 3 mm none did, but the
+        descents into the pocket timed out twice as often (planned 10 of 24 instead of 16; 1.5
+        mm: no better). Default 0 (off) until the descent sampling copes.
     """
 
     #: Overlap left after the support lift that still counts as resolved (touching; fcl's
@@ -127,7 +129,7 @@ class SceneCollision:
         support_margin: float = 0.005,
         contact_depth: float = 0.005,
         clearance: float = 0.002,
-        carry_clearance: float = 0.003,
+        carry_clearance: float = 0.0,
     ):
         self.robot = robot
         self.contact_depth = float(contact_depth)
