@@ -4,7 +4,7 @@ Usage::
 
     python benchmarks/planning_learned.py [--tasks pour_in bottle_in_crate grasp_pringles]
         [--seeds 100] [--seed-start 0] [--time-limit 30] [--backend cbirrt] [--no-path-check]
-        [--scenes sampled|demonstrated] [--replay]
+        [--scenes sampled|demonstrated] [--replay] [--min-goals-after F]
         [--out benchmarks/out/planning_learned.csv]
         [--runs-out benchmarks/out/planning_learned_runs.csv]
         [--stats-out benchmarks/out/planning_learned_constraints.csv]
@@ -130,6 +130,7 @@ def run_task(
     tasks_dir: Path = Path("workflows/tasks"),
     tol: float | None = None,
     do_replay: bool = False,
+    min_goals_after: float | None = None,
 ) -> tuple[list[dict], dict[str, list[int]]] | None:
     """Runs of one task's model over ``seeds``; None when the model or task file is missing.
 
@@ -173,6 +174,8 @@ def run_task(
             else:
                 sc = scene.sample(np.random.default_rng(seed))
             kw = {} if tol is None else {"tol": tol}
+            if min_goals_after is not None:
+                kw["min_goals_after"] = min_goals_after
             sp = plan_in_scene(
                 graph, sc, robot, seed=int(seed), time_limit=time_limit, backend=backend, **kw
             )
@@ -272,6 +275,11 @@ def main(argv: list[str] | None = None) -> int:
         help="also execute every checked plan with physics and re-check it (success needs both)",
     )
     ap.add_argument("--tol", type=float, help="planner tolerance (default: the plan stage's)")
+    ap.add_argument(
+        "--min-goals-after",
+        type=float,
+        help="fraction of the goal time after which 4 goals suffice (default: the plan stage's)",
+    )
     ap.add_argument("--models", type=Path, default=Path("models"))
     ap.add_argument("--out", type=Path, default=Path("benchmarks/out/planning_learned.csv"))
     ap.add_argument(
@@ -294,6 +302,7 @@ def main(argv: list[str] | None = None) -> int:
             args.scenes,
             tol=args.tol,
             do_replay=args.replay,
+            min_goals_after=args.min_goals_after,
         )
         if out is None:
             continue

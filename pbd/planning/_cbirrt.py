@@ -150,7 +150,8 @@ class CBiRRT:
         sample.
     connect_first : int
         Before the random search, Extend the start tree straight towards each of the first
-        ``connect_first`` goals (0: Algorithm 9 as published).
+        ``connect_first`` goals, all the way (not cut at ``max_extend_steps``; 0: Algorithm 9
+        as published).
     """
 
     def __init__(
@@ -235,10 +236,15 @@ class CBiRRT:
                 return False
         return True
 
-    def extend(self, tree: Tree, i: int, target: Vector) -> tuple[int, bool]:
-        """Extend from node ``i`` towards ``target``; returns (last node, target reached)."""
+    def extend(
+        self, tree: Tree, i: int, target: Vector, max_steps: int | None = None
+    ) -> tuple[int, bool]:
+        """Extend from node ``i`` towards ``target``; returns (last node, target reached).
+
+        At most ``max_steps`` ε-steps (default ``max_extend_steps``).
+        """
         tol = 1e-6 + 0.5 * self.problem.tolerance
-        for _ in range(self.max_extend_steps):
+        for _ in range(self.max_extend_steps if max_steps is None else max_steps):
             q = tree.Q[i]
             if np.linalg.norm(target - q) <= tol:
                 return i, True
@@ -318,10 +324,14 @@ class CBiRRT:
         # Straight at the goals first: most segments of a learned model are short moves that
         # the first Extend from the start towards a goal already completes (learned pour-in:
         # 60-400 tree steps per segment otherwise, and smoothing back to nearly a line).
+        # The whole way (each step must get closer, so it ends): a reach from the robot's
+        # home to a grasp is 2-4 rad, more than ``max_extend_steps`` steps of ε (learned
+        # pour-in's first two segments took 1-3 s of random search each when cut at 2 rad).
+        steps = max(self.max_extend_steps, int(np.ceil(_length_to(p.start, tb.Q) / self.epsilon)))
         for r in range(min(self.connect_first, tb.n)):
             if time.perf_counter() - t0 >= time_limit:
                 break
-            ia, reached = self.extend(ta, 0, tb.Q[r])
+            ia, reached = self.extend(ta, 0, tb.Q[r], max_steps=2 * steps)
             if reached:
                 out = finish(ta, ia, tb, r)
                 if out is not None:
@@ -376,6 +386,11 @@ class CBiRRT:
                 line[-1] = path[j]
                 path = np.concatenate([path[:i], line, path[j + 1 :]])
         return path
+
+
+def _length_to(q: Vector, Q: NDArray[np.float64]) -> float:
+    """Largest Euclidean distance from ``q`` ``(d,)`` to the rows of ``Q`` ``(k, d)``."""
+    return float(np.linalg.norm(Q - q[None], axis=1).max(initial=0.0))
 
 
 def _length(P: NDArray[np.float64]) -> float:

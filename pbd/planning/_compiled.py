@@ -325,7 +325,8 @@ class CompiledConstraints:
         """Residuals ``v - P_R(v)`` ``(3 G,)`` and Jacobian ``(3 G, dof)`` at one ``q``.
 
         G is the number of gradient constraints, ordered as :attr:`gradient_columns`; the
-        residual of an obeyed constraint is zero.
+        residual of an obeyed constraint is zero, and so are its Jacobian rows (a projection
+        step uses only the violated constraints' rows).
         """
         q = np.asarray(q, dtype=np.float64)
         dof = q.shape[0]
@@ -346,19 +347,31 @@ class CompiledConstraints:
                     reg = b.regions.regions[k]  # type: ignore[attr-defined]
                     near[:, b.vrows[k]] = reg.project(V[:, b.vrows[k]])
         res_all = (V - near)[0]
+        # Jacobian rows only for the violated constraints: a projection step ignores the rows
+        # of obeyed ones (zero residual), and near the manifold most of a learned node's hundred
+        # constraints hold (pour-in n4 -> n5: 102 constraints, a handful violated per step).
+        hot = np.zeros(self._cart_cols.size, dtype=bool)
+        hot[self._vrow_of[self._grad_cols]] = True
+        hot &= np.any(res_all != 0.0, axis=1)
         dv_all = np.zeros((self._cart_cols.size, 3, dof))
+        if not hot.any():
+            rows = self._vrow_of[self._grad_cols]
+            return res_all[rows].reshape(-1), dv_all[rows].reshape(-1, dof)
         for g in self._types:
-            i1, i2, i3 = g.i1, g.i2, g.i3
+            sel = hot[g.vrows]
+            if not sel.any():
+                continue
+            i1, i2, i3 = g.i1[sel], g.i2[sel], g.i3[sel]
             R3T = np.swapaxes(P[i3][:, :3, :3], -1, -2)
             Jw1, Jw3 = Jf[i1][:, 3:], Jf[i3][:, 3:]
             if g.kind == "position":
                 d = P[i1][:, :3, 3] - P[i2][:, :3, 3]
                 dv = R3T @ (Jf[i1][:, :3] - Jf[i2][:, :3] + _skew(d) @ Jw3)
             elif g.kind == "direction":
-                u = np.einsum("mij,mj->mi", P[i1][:, :3, :3], g.axes)
+                u = np.einsum("mij,mj->mi", P[i1][:, :3, :3], g.axes[sel])
                 dv = -R3T @ _skew(u) @ (Jw1 - Jw3)
             else:
-                dv = _inv_left_jacobian(V[0, g.vrows]) @ R3T @ (Jw1 - Jw3)
-            dv_all[g.vrows] = dv
+                dv = _inv_left_jacobian(V[0, g.vrows[sel]]) @ R3T @ (Jw1 - Jw3)
+            dv_all[g.vrows[sel]] = dv
         rows = self._vrow_of[self._grad_cols]
         return res_all[rows].reshape(-1), dv_all[rows].reshape(-1, dof)

@@ -20,8 +20,10 @@ projecting it is hopeless for thin goal manifolds, so (§3.4.2):
 3. The body pose becomes a target for the arm tip (the body's offset from the tip at the seed
    configuration; rigid for frames on the tip link and objects attached to it) and inverse
    kinematics solves the arm chain, seeded with the previous result (so several pairs
-   accumulate into one configuration); every other attempt starts from a random arm
-   configuration instead of the current one, so that other IK branches are found too.
+   accumulate into one configuration); every fourth attempt starts from a random arm
+   configuration instead of the current one, so that other IK branches are found too, and
+   every fourth other one from a configuration near the current one (most goals should lie on
+   the start's branch, where a constrained segment can reach them).
 4. The configuration is projected onto all node constraints and the incoming and outgoing
    arc constraints (:class:`ConstraintProjector`; the arcs hold at the goal too: a learned
    arc's region ends where the hand arrived, its node's region covers the pause after it, so
@@ -193,6 +195,10 @@ class GoalSampler:
         on learned models a fresh sample beats the descent (pour-in, seeds 1-3: 4 of 48
         escapes succeeded, and they took 60 % of the goal-sampling projection time, 4.6-7.8 s
         per run; grasp-pringles 2 of 12).
+    seed_spread : float
+        Standard deviation (rad) of the IK seeds drawn around the seed configuration in
+        every fourth attempt (every fourth other one seeds from a uniformly random
+        configuration, the rest from the seed configuration itself).
     """
 
     def __init__(
@@ -214,6 +220,7 @@ class GoalSampler:
         candidates: int = 128,
         branch_tries: int = 8,
         escape_iter: int = 0,
+        seed_spread: float = 0.3,
     ):
         self.node = node
         self.arcs = tuple(arcs)
@@ -230,6 +237,7 @@ class GoalSampler:
         self.ik_restarts = int(ik_restarts)
         self.margin = float(margin)
         self.rgd_iter = int(rgd_iter)
+        self.seed_spread = float(seed_spread)
         self.resolver = node.resolver
         self.target = node
         if project_arcs and any(a.m for a in self.arcs):
@@ -539,13 +547,15 @@ class GoalSampler:
         time_limit: float = 2.0,
         max_attempts: int | None = None,
         min_goals: int | None = None,
+        min_goals_after: float = 0.5,
     ) -> GoalSet:
         """Sample up to ``max_goals`` goal configurations within ``time_limit`` seconds.
 
         ``q_seed`` ``(dof,)`` gives the joints outside the chain and the IK seed. With
-        ``min_goals``, sampling also stops once half of ``time_limit`` is spent and that many
-        goals were found (reason ``"ok"``): a path planner mostly connects to the first goals
-        it tries, and on learned nodes of 200 and more constraints an attempt costs 0.3-0.6 s.
+        ``min_goals``, sampling also stops once the fraction ``min_goals_after`` of
+        ``time_limit`` is spent and that many goals were found (reason ``"ok"``): a path
+        planner mostly connects to the first goals it tries, and on learned nodes of 200 and
+        more constraints an attempt costs 0.3-0.6 s.
         """
         rng = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
         q_seed = np.asarray(q_seed, dtype=np.float64)
@@ -594,11 +604,18 @@ class GoalSampler:
             for bodies in groups:
                 ps = self.pairs[bodies[int(rng.integers(len(bodies)))]]
                 chosen.append(ps[int(rng.integers(len(ps)))])
-            if chosen and attempts % 2 == 0:
-                # Every other attempt seeds IK from a random arm configuration: IK from the
+            if chosen and attempts % 4 == 0:
+                # Every fourth attempt seeds IK from a random arm configuration: IK from the
                 # current configuration keeps finding the same (possibly colliding) branch,
                 # e.g. elbow down into a table.
                 q[move_idx] = rng.uniform(self.lower[move_idx], self.upper[move_idx])
+            elif chosen and attempts % 4 == 2:
+                # And every fourth from near it: random seeds put most goals on other IK
+                # branches, 3-8 rad from the start (learned pour-in n5: 3 of 4 goals), which
+                # a constrained segment cannot reach (it must keep the held objects on the
+                # demonstrated way); a goal near the start is one the planner connects to.
+                near = q_seed[move_idx] + rng.normal(0.0, self.seed_spread, move_idx.size)
+                q[move_idx] = np.clip(near, self.lower[move_idx], self.upper[move_idx])
             if chosen:
                 for pair in self._order(chosen):
                     T = self._body_pose(pair, q, rng)
@@ -632,7 +649,7 @@ class GoalSampler:
             if (
                 min_goals is not None
                 and len(goals) >= min_goals
-                and time.perf_counter() - t0 >= 0.5 * time_limit
+                and time.perf_counter() - t0 >= min_goals_after * time_limit
             ):
                 reason = "ok"
                 break

@@ -170,10 +170,13 @@ class GraphPlanner:
     max_goals, goal_time : int, float
         Goal sampling budget per node (thesis: 100 goals, 2 s).
     min_goals : int, optional
-        Stop goal sampling at a node once half of ``goal_time`` is spent and this many goals
-        were found (:meth:`GoalSampler.sample`).
+        Stop goal sampling at a node once the fraction ``min_goals_after`` of ``goal_time``
+        is spent and this many goals were found (:meth:`GoalSampler.sample`).
     segment_time : float
         Planning time per segment attempt, s.
+    nearest_goals_first : bool
+        Hand a node's goals to the segment planner nearest first (joint-space distance from
+        the segment's start) instead of in the order they were sampled.
     time_limit : float
         Overall limit, s (thesis: 30 s).
     max_segment_attempts : int
@@ -235,6 +238,8 @@ class GraphPlanner:
         lookahead_keep: int = 3,
         min_goals: int | None = None,
         settle: Settle | None = None,
+        min_goals_after: float = 0.5,
+        nearest_goals_first: bool = True,
     ):
         if backend not in ("cbirrt", "ompl"):
             raise ValueError(f"backend must be 'cbirrt' or 'ompl', got {backend!r}")
@@ -268,6 +273,8 @@ class GraphPlanner:
         self.lookahead_keep = int(lookahead_keep)
         self.min_goals = min_goals
         self.settle = settle
+        self.min_goals_after = float(min_goals_after)
+        self.nearest_goals_first = bool(nearest_goals_first)
 
     def _compile(
         self, constraints: Sequence, resolver: FrameResolver | None = None, skip=frozenset()
@@ -550,6 +557,7 @@ class GraphPlanner:
                         max_goals=self.max_goals,
                         time_limit=budget,
                         min_goals=self.min_goals,
+                        min_goals_after=self.min_goals_after,
                     )
                     add_stats(gs)
                     if gs.empty and budget < self.goal_time:
@@ -582,7 +590,14 @@ class GraphPlanner:
                         # feasible.
                         level -= 1
                         continue
-                    remaining[level] = lookahead(level, gs.goals)
+                    kept = lookahead(level, gs.goals)
+                    if self.nearest_goals_first and kept.shape[0] > 1:
+                        # The segment planner tries the first goals straight: the nearest
+                        # are the likeliest on the start's IK branch (goal sampling seeds
+                        # every fourth IK from a random configuration).
+                        d = np.linalg.norm(kept - q0[None], axis=1)
+                        kept = kept[np.argsort(d, kind="stable")]
+                    remaining[level] = kept
                     attempts[level] = 0
             goals = remaining[level]
             assert goals is not None

@@ -649,6 +649,7 @@ def plan_in_scene(
     tol: float = PLAN_TOL,
     min_goals: int | None = 4,
     held_gap: float | None = None,
+    min_goals_after: float = 0.5,
 ) -> ScenePlan:
     """Plan ``graph`` for ``robot`` in ``scene`` (module docstring); failures are results.
 
@@ -675,6 +676,8 @@ def plan_in_scene(
         found (None: at ``max_goals`` or ``goal_time`` only). On learned pour-in the pour nodes
         (about 240 constraints) found 2-8 goals in their full 2 s while the segment planner
         connected to the first goal it tried.
+    min_goals_after : float
+        The fraction of ``goal_time`` after which ``min_goals`` goals suffice.
     held_gap : float, optional
         Keep carried objects this far (m) off what they stood on at the start
         (:class:`HeldClearance`); None (default) lets them touch it, as
@@ -727,6 +730,7 @@ def plan_in_scene(
         start_frames=mapping.start_frames,
         collision_factory=collision_factory,
         goal_rounds=goal_rounds,
+        min_goals_after=min_goals_after,
         tol=tol,
         min_goals=min_goals,
         settle=settler,

@@ -76,9 +76,14 @@ def test_residual_jacobian_matches_finite_differences(albert, scene_resolver):
     E = np.eye(robot.dof) * h
     Jfd = np.stack([(vals(q + e) - vals(q - e)) / (2 * h) for e in E], axis=1)
     assert J.shape == (3 * len(cs), robot.dof)
-    np.testing.assert_allclose(J, Jfd, atol=1e-6)
-    # Residuals are value minus nearest region point: their norms are the distances.
     r, _ = cc.residual(q)
+    # The violated constraints' rows are the value Jacobian; obeyed ones' rows are zero (a
+    # projection step does not use them).
+    hot = np.repeat(np.any(r.reshape(-1, 3) != 0.0, axis=1), 3)
+    assert 3 <= hot.sum() <= hot.size - 3  # both kinds are tested
+    np.testing.assert_allclose(J[hot], Jfd[hot], atol=1e-6)
+    assert np.all(J[~hot] == 0.0)
+    # Residuals are value minus nearest region point: their norms are the distances.
     d = cc.distances(q[None])[0][cc.gradient_columns]
     np.testing.assert_allclose(np.linalg.norm(r.reshape(-1, 3), axis=1), d, atol=1e-10)
 

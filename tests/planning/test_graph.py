@@ -198,3 +198,30 @@ def test_goals_obey_the_outgoing_arc_on_start_frames_frozen_there(albert, monkey
     assert n1_goals.shape[0] >= 1
     z = resolver.poses(["right/tcp"], n1_goals)[:, 0, 2, 3]
     assert np.all(z <= 1.0 + 1e-3)
+
+
+def test_the_segment_planner_gets_the_nearest_goals_first(albert, monkeypatch):
+    # Goal sampling returns the goals in the order it found them (IK seeded from random
+    # configurations finds far branches); with nearest_goals_first each segment receives them
+    # sorted by joint distance from its start, so its straight tries go to the nearest.
+    import pbd.planning._graph as graph_mod
+
+    handed = []
+    original = graph_mod.GraphPlanner._segment
+
+    def spy(self, arc, q0, goals, *a, **kw):
+        handed.append((q0.copy(), goals.copy()))
+        return original(self, arc, q0, goals, *a, **kw)
+
+    monkeypatch.setattr(graph_mod.GraphPlanner, "_segment", spy)
+    for near in (True, False):
+        handed.clear()
+        robot, _, planner = _planner(albert, nearest_goals_first=near)
+        res = planner.plan(_graph(), robot.home, rng=1)
+        assert res.success, res.reason
+        d = [np.linalg.norm(G - q0[None], axis=1) for q0, G in handed if G.shape[0] > 1]
+        assert d
+        if near:
+            assert all(np.all(np.diff(x) >= 0) for x in d)
+        else:
+            assert not all(np.all(np.diff(x) >= 0) for x in d)  # sampled order is not sorted

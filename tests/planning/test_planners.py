@@ -209,3 +209,11 @@ def test_cbirrt_tries_the_straight_way_to_the_goals_first():
     wall = _plane_problem(lambda x: not (abs(x[0]) < 0.05 and 0.05 < x[1] < 1.0))
     res = CBiRRT(wall, epsilon=0.1, smoothing_iterations=0).solve(5.0, rng=0)
     assert res.success and res.iterations == 0 and res.goal_index == 1
+
+
+def test_the_straight_try_goes_farther_than_one_extend():
+    # 1.24 units at ε = 0.02 is 62 steps, more than max_extend_steps (20) of an Extend towards
+    # a random sample: the straight try still reaches the goal without a random iteration.
+    res = CBiRRT(_plane_problem(), epsilon=0.02, smoothing_iterations=0).solve(5.0, rng=0)
+    assert res.success and res.iterations == 0 and res.goal_index == 0
+    assert res.tree_sizes[0] >= 62
