@@ -10,10 +10,12 @@
 # Grasp from above: the crate is 0.26 m deep and the bottle 0.29 m tall, so only the neck and cap
 # stick out when it stands in a pocket. A side grasp at the centre of mass would put the hand
 # inside the crate walls (no human, and no robot, can place it that way). Instead the hand is held
-# palm down over the cap (wrist 40 mm above the opening, 66 mm behind and 30 mm to the right of the
+# palm down over the cap (wrist 75 mm above the opening, 66 mm behind and 30 mm to the right of the
 # bottle axis before the yaw) and the power grasp closes thumb, index and middle finger around the
-# neck and shoulder; in the pocket, and while the fingers open, the teacher's clearance check keeps
-# the hand off the crate (9 mm, more than ingest's 5 mm contact threshold).
+# neck; in the pocket, and while the fingers open, the hand stays off the crate
+# (tests/teacher/test_clearance.py: with the wrist 40 mm above the opening, right for the 1.5 l
+# bottle, the opening fingers of the 2 cm shorter 0.7 l bottle's grasp swung 27-31 mm into the
+# crate walls; 55 mm: 14-17 mm, 70 mm: 0-1.7 mm, 75 mm: none).
 # Yaw -0.6..0 rad (fingers pointing forward-right, the wrist right behind the bottle), not
 # -0.3..0.3: for adero's right arm a palm-down wrist at both the grasp / placed height (1.07 m with
 # the 1.5 l bottle, 1.02-1.03 m with this one) and the carry height (~1.40 m, now ~1.35 m) is
@@ -49,7 +51,7 @@ demonstrations:
   second: {synthesize: {script: second_script, n: 3, seed: 132}}
 script:
   - {kind: reach, name: pregrasp, hand: right, duration: [0.9, 1.3], posture: open, pause: [0.15, 0.4],
-     target: {frame: bottle/opening, orient: world, offset: [-0.066, -0.03, 0.04, 0, 0, 0], yaw: [-0.6, 0.0], jitter: 0.002},
+     target: {frame: bottle/opening, orient: world, offset: [-0.066, -0.03, 0.075, 0, 0, 0], yaw: [-0.6, 0.0], jitter: 0.002},
      via: [{frame: bottle/opening, orient: world, offset: [-0.12, -0.04, 0.10, 0, 0, 0]}]}
   - {kind: grasp, name: grasp, hand: right, object: bottle, posture: power_cylindrical, force: [2.0, 4.0], duration: [0.5, 0.8], pause: [0.15, 0.4],}
   - {kind: transport, name: lifted, hand: right, moving: bottle, duration: [0.6, 1.0], pause: [0.15, 0.4],
@@ -62,7 +64,7 @@ script:
   - {kind: retreat, name: retreat, hand: right, duration: [0.8, 1.2], target: {frame: current, offset: [-0.1, 0, 0.12, 0, 0, 0]}}
 second_script:
   - {kind: reach, name: pregrasp, hand: right, duration: [0.9, 1.3], posture: open, pause: [0.15, 0.4],
-     target: {frame: bottle/opening, orient: world, offset: [-0.066, -0.03, 0.04, 0, 0, 0], yaw: [-0.8, 0.2], jitter: 0.002},
+     target: {frame: bottle/opening, orient: world, offset: [-0.066, -0.03, 0.075, 0, 0, 0], yaw: [-0.8, 0.2], jitter: 0.002},
      via: [{frame: bottle/opening, orient: world, offset: [-0.12, -0.04, 0.10, 0, 0, 0]}]}
   - {kind: grasp, name: grasp, hand: right, object: bottle, posture: power_cylindrical, force: [2.0, 4.0], duration: [0.5, 0.8], pause: [0.15, 0.4],}
   - {kind: transport, name: lifted, hand: right, moving: bottle, duration: [0.6, 1.0], pause: [0.15, 0.4],
