@@ -222,7 +222,10 @@ def test_the_place_lookahead_keeps_the_goals_that_leave_room_for_the_next_node(a
             np.testing.assert_array_equal(e[1], goals[k])
         after = events[i + len(run)]
         assert after[0] == "segment"
-        np.testing.assert_array_equal(after[1], goals[: len(run)][scores == scores.min()])
+        # (nearest first: the same goals, sorted by distance from the segment's start)
+        kept, got = goals[: len(run)][scores == scores.min()], after[1]
+        assert got.shape == kept.shape
+        np.testing.assert_array_equal(got[np.lexsort(got.T)], kept[np.lexsort(kept.T)])
         # The configuration the pick was reached at: the goal of the last successful segment.
         reached = [e for e in events[:i] if e[0] == "segment" and e[2].success]
         batches.append(

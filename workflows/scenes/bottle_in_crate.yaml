@@ -6,10 +6,10 @@ description: 'Bottle in crate (§5.3.2): grasp the 0.7 l bottle and place it in 
   replay, see the task file); bottle ±0.07 m, crate ±0.07 m and ±45° (task A2 of §5.4.1 has ±0.10
   m). Laid out for adero''s right arm (pbd issue 6): the bottle is grasped from above and carried
   with its bottom 0.32 m over the pocket floor (7 cm over the walls), so the palm-down wrist goes
-  from 1.02-1.03 m (grasp, placed) to ~1.35 m (carry). The right arm takes both heights without
+  from ~1.06 m (grasp, placed) to ~1.39 m (carry). The right arm takes both heights without
   collision only in a narrow band from about (0.45, -0.8) to (0.8, -0.45) m (wrist, robot base at x
   0.32 m; nearer and higher the elbow folds, farther the wrist leaves the reach at the carry height;
-  measured with the 1.5 l bottle, whose wrist was 4-5 cm higher). So the crate stands right of the
+  measured with the 1.5 l bottle, whose wrist was ~1 cm higher). So the crate stands right of the
   robot with its near edge 0.13-0.16 m behind the table edge (table/top x -0.12 m, y -0.55 m; 3 cm
   farther than for the 1.5 l bottle: the lower placing arm then clears the crate, reachability.py
   finds no arm-crate contact while placing, was 5 samples, and the learned model planned 16 of 24

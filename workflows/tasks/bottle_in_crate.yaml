@@ -18,15 +18,16 @@
 # crate walls; 55 mm: 14-17 mm, 70 mm: 0-1.7 mm, 75 mm: none).
 # Yaw -0.6..0 rad (fingers pointing forward-right, the wrist right behind the bottle), not
 # -0.3..0.3: for adero's right arm a palm-down wrist at both the grasp / placed height (1.07 m with
-# the 1.5 l bottle, 1.02-1.03 m with this one) and the carry height (~1.40 m, now ~1.35 m) is
+# the 1.5 l bottle, 1.06 m with this one) and the carry height (~1.40 m, now ~1.39 m) is
 # collision-free only in a narrow band about 0.45-0.8 m in front of the robot base, and this yaw
 # (with the scene layout, see its description) puts the bottle and pocket 2 in that band; -0.3..0.3
 # gives a narrower one (measured with the 1.5 l bottle; with this one benchmarks/reachability.py
-# finds all 36 subgoal wrist poses of the 6 demonstrations free).
+# finds 35 of the 36 subgoal wrist poses of the 6 demonstrations free, one lifted pose out of
+# reach).
 # Carry height (pbd issue 6: the learned carry region must leave a wide passage over the walls):
 # the bottle bottom is lifted 0.33 m and carried 0.32 m above the pocket floor, 7 cm over the
 # 0.26 m walls (was 0.28 / 0.27 m, 2 cm: the learned convex hulls let the bottle dip into the
-# walls and the planner's carry and goal sampling mostly collided). The wrist is then ~1.35 m up
+# walls and the planner's carry and goal sampling mostly collided). The wrist is then ~1.39 m up
 # (~1.40 m with the 1.5 l bottle; an older layout's ~1.34 m limit came from the crate 0.85 m and
 # pocket 2 up to 0.9 m in front of the robot; checked with benchmarks/reachability.py and a
 # palm-down IK map of the right arm).
