@@ -4,7 +4,7 @@ Usage::
 
     python benchmarks/planning_learned.py [--tasks pour_in bottle_in_crate grasp_pringles]
         [--seeds 100] [--seed-start 0] [--time-limit 30] [--backend cbirrt] [--no-path-check]
-        [--scenes sampled|demonstrated] [--replay] [--min-goals-after F]
+        [--scenes sampled|demonstrated] [--replay] [--min-goals-after F] [--segment-time S]
         [--out benchmarks/out/planning_learned.csv]
         [--runs-out benchmarks/out/planning_learned_runs.csv]
         [--stats-out benchmarks/out/planning_learned_constraints.csv]
@@ -131,6 +131,7 @@ def run_task(
     tol: float | None = None,
     do_replay: bool = False,
     min_goals_after: float | None = None,
+    segment_time: float | None = None,
 ) -> tuple[list[dict], dict[str, list[int]]] | None:
     """Runs of one task's model over ``seeds``; None when the model or task file is missing.
 
@@ -176,6 +177,8 @@ def run_task(
             kw = {} if tol is None else {"tol": tol}
             if min_goals_after is not None:
                 kw["min_goals_after"] = min_goals_after
+            if segment_time is not None:
+                kw["segment_time"] = segment_time
             sp = plan_in_scene(
                 graph, sc, robot, seed=int(seed), time_limit=time_limit, backend=backend, **kw
             )
@@ -280,6 +283,9 @@ def main(argv: list[str] | None = None) -> int:
         type=float,
         help="fraction of the goal time after which 4 goals suffice (default: the plan stage's)",
     )
+    ap.add_argument(
+        "--segment-time", type=float, help="time per segment attempt, s (default: the stage's)"
+    )
     ap.add_argument("--models", type=Path, default=Path("models"))
     ap.add_argument("--out", type=Path, default=Path("benchmarks/out/planning_learned.csv"))
     ap.add_argument(
@@ -303,6 +309,7 @@ def main(argv: list[str] | None = None) -> int:
             tol=args.tol,
             do_replay=args.replay,
             min_goals_after=args.min_goals_after,
+            segment_time=args.segment_time,
         )
         if out is None:
             continue

@@ -15,9 +15,12 @@ instead
    type (:mod:`pbd.planning._regions`); other region kinds are evaluated one by one.
 
 Measured on albert (2 shared cores): checking one configuration against 170 constraints among
-11 frames, FK included, takes about 190 µs for ``satisfied`` and 320 µs for ``distances``,
-against about 7.7 ms for :meth:`~pbd.constraints.ConstraintSet.satisfied` on a
-:class:`RobotWorldState` (``benchmarks/planning.py``).
+11 frames, FK included, took about 190 µs for ``satisfied`` and 320 µs for ``distances`` when
+first measured and 344 and 562 µs on the machine of a later session (median, nothing else
+running; FK 55 µs, the cartesian values 125 µs, the four region groups the rest: numpy call
+overhead, not array size), against 6.3-7.7 ms for
+:meth:`~pbd.constraints.ConstraintSet.satisfied` on a :class:`RobotWorldState`
+(``benchmarks/planning.py``).
 
 Configuration constraints read ``Q`` directly. Other constraint types (force, moment, contact,
 collision, grasp quality) are evaluated through ``state_factory`` (a callable building a
