@@ -170,8 +170,8 @@ class GraphPlanner:
     max_goals, goal_time : int, float
         Goal sampling budget per node (thesis: 100 goals, 2 s).
     min_goals : int, optional
-        Stop goal sampling at a node once the fraction ``min_goals_after`` of ``goal_time``
-        is spent and this many goals were found (:meth:`GoalSampler.sample`).
+        Stop goal sampling at a node once the fraction ``min_goals_after`` (in [0, 1]) of
+        ``goal_time`` is spent and this many goals were found (:meth:`GoalSampler.sample`).
     segment_time : float
         Planning time per segment attempt, s.
     nearest_goals_first : bool
@@ -243,6 +243,8 @@ class GraphPlanner:
     ):
         if backend not in ("cbirrt", "ompl"):
             raise ValueError(f"backend must be 'cbirrt' or 'ompl', got {backend!r}")
+        if not 0.0 <= min_goals_after <= 1.0:
+            raise ValueError(f"min_goals_after must be in [0, 1], got {min_goals_after!r}")
         self.resolver = resolver
         self.joint_names = tuple(joint_names)
         self.chain = chain

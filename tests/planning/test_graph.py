@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import replace
 
 import numpy as np
+import pytest
 from _planner_helpers import arm_planner
 
 from pbd.constraints import OrientationConstraint, PositionConstraint
@@ -225,3 +226,8 @@ def test_the_segment_planner_gets_the_nearest_goals_first(albert, monkeypatch):
             assert all(np.all(np.diff(x) >= 0) for x in d)
         else:
             assert not all(np.all(np.diff(x) >= 0) for x in d)  # sampled order is not sorted
+
+
+def test_min_goals_after_is_a_fraction(albert):
+    with pytest.raises(ValueError, match="min_goals_after"):
+        _planner(albert, min_goals_after=1.5)
