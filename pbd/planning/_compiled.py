@@ -357,9 +357,6 @@ class CompiledConstraints:
         hot[self._vrow_of[self._grad_cols]] = True
         hot &= np.any(res_all != 0.0, axis=1)
         dv_all = np.zeros((self._cart_cols.size, 3, dof))
-        if not hot.any():
-            rows = self._vrow_of[self._grad_cols]
-            return res_all[rows].reshape(-1), dv_all[rows].reshape(-1, dof)
         for g in self._types:
             sel = hot[g.vrows]
             if not sel.any():
