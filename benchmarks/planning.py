@@ -263,8 +263,10 @@ def bench_model_check(
     (:func:`pbd.planning.map_to_robot`) and its largest arc's active geometric constraints
     (position, orientation, direction, configuration; constraints on start frames, which exist
     only once their node is reached, and force/contact/grasp-quality constraints, which need a
-    simulator state, are left out) are compiled against the task scene's frames with the objects
-    at rest; FK of the robot frames is included. Returns no rows when the model is missing.
+    simulator state, are left out) are compiled against the task scene's frames
+    with the cup attached to the left palm and the bottle to the right (as while pouring), so
+    FK of every robot and held-object frame is included. Returns no rows when the model is
+    missing.
     """
     from pbd.constraints import (
         ConfigurationConstraint,
@@ -274,6 +276,7 @@ def bench_model_check(
     )
     from pbd.graph import load_graph
     from pbd.planning import FrameResolver, map_to_robot
+    from pbd.spatial import transform_from_pose
     from pbd.tasks import load_task
 
     model = Path(model) if model is not None else Path("models") / task / "preliminary.yaml"
@@ -284,8 +287,17 @@ def bench_model_check(
     robot = load_robot(spec.robot)
     mapping = map_to_robot(load_graph(model), robot)
     scene = load_scene(scene_path(spec.scene_of("initial")))
+    # As the planner sees the arc n4 -> n5: the cup held in the left hand, the bottle in the
+    # right (their frames then move with the robot, so FK counts).
+    held = {
+        "bottle": ("right/palm", transform_from_pose([0.0, 0.05, -0.04, 0, 0, 0])),
+        "cup": ("left/palm", transform_from_pose([0.0, -0.05, -0.04, 0, 0, 0])),
+    }
     resolver = FrameResolver(
-        robot.kinematics(), scene.frame_tree(), T_w_root=scene.robot.T_world_base
+        robot.kinematics(),
+        scene.frame_tree(),
+        attachments=held,
+        T_w_root=scene.robot.T_world_base,
     )
     kinds = (
         PositionConstraint,

@@ -402,9 +402,10 @@ def densify(
 ) -> NDArray[np.float64] | None:
     """Subdivide ``path`` until every segment passes ``problem.too_far``.
 
-    Each inserted midpoint is projected and must be valid (constraints within tolerance,
-    collision-free) and close to the straight segment; returns None if some segment cannot be
-    subdivided that way (the path then leaves the constraints between its nodes).
+    Each inserted midpoint must be valid (constraints within tolerance, collision-free): the
+    plain midpoint if it is, else its projection, which must also stay close to the straight
+    segment; returns None if some segment cannot be subdivided that way (the path then leaves
+    the constraints between its nodes).
     """
     path = np.asarray(path, dtype=np.float64)
     out = [path[0]]
@@ -433,14 +434,19 @@ def _subdivide(
         if d == 0:
             return None
         mid = 0.5 * (cur + nxt)
-        res = problem.do_project(mid)
-        seg = float(np.linalg.norm(nxt - cur))
-        if (
-            not res.success
-            or np.linalg.norm(res.q - mid) > 0.5 * seg + 1e-12
-            or not problem.valid(res.q)
-        ):
-            return None
+        if not problem.valid(mid):
+            # Only a midpoint off the constraints is projected: between two nearby nodes on
+            # the manifold the plain midpoint mostly holds already (a projection costs a
+            # residual and a distance check more than the validity test).
+            res = problem.do_project(mid)
+            seg = float(np.linalg.norm(nxt - cur))
+            if (
+                not res.success
+                or np.linalg.norm(res.q - mid) > 0.5 * seg + 1e-12
+                or not problem.valid(res.q)
+            ):
+                return None
+            mid = res.q
         stack[-1] = (nxt, d - 1)
-        stack.append((res.q, d - 1))
+        stack.append((mid, d - 1))
     return out

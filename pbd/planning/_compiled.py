@@ -6,21 +6,33 @@ more constraints per node (§4.2.3: all frame combinations up to order 3). Evalu
 a time costs a Python call per constraint and an FK per frame. :class:`CompiledConstraints`
 instead
 
-1. collects every frame the cartesian constraints read and computes all of their world poses in
-   one FK pass (:class:`~pbd.planning.FrameResolver`);
-2. evaluates each cartesian type (position Eq. 3.7, orientation Eq. 3.8, direction Eq. 3.9) for
-   all of its constraints with index arrays into that pose stack;
-3. evaluates the region inclusion or distance of all cartesian constraints whose regions share a
-   kind (box, sphere sector, cylinder sector, hypercube) in one vectorised call, whatever their
-   type (:mod:`pbd.planning._regions`); other region kinds are evaluated one by one.
+1. collects every frame the cartesian constraints read, robot frames first, and computes all of
+   their world poses in one FK pass (:class:`~pbd.planning.FrameResolver`);
+2. computes the values of all cartesian constraints (position Eq. 3.7, orientation Eq. 3.8,
+   direction Eq. 3.9) at once from one product of the pose stack with itself
+   (:class:`_CartKernel`), component-major ``(n, 3, M)``;
+3. tests the inclusion of all constraints whose regions are boxes, hypercubes or sphere,
+   cylinder or cone sectors, whatever their mix and type, in one pass
+   (:class:`~pbd.planning._regions.FramedInclusion`), and of all convex hulls in another
+   (:class:`~pbd.planning._regions.HullGroup`); distances, nearest points and inclusion within
+   a tolerance go region kind by region kind (:mod:`pbd.planning._regions`); other region kinds
+   are evaluated one by one.
 
-Measured on albert (2 shared cores): checking one configuration against 170 constraints among
-11 frames, FK included, took about 190 µs for ``satisfied`` and 320 µs for ``distances`` when
-first measured and 344 and 562 µs on the machine of a later session (median, nothing else
-running; FK 55 µs, the cartesian values 125 µs, the four region groups the rest: numpy call
-overhead, not array size), against 6.3-7.7 ms for
-:meth:`~pbd.constraints.ConstraintSet.satisfied` on a :class:`RobotWorldState`
-(``benchmarks/planning.py``).
+At one configuration per call numpy costs per call, not per element, so every step is a handful
+of calls on contiguous arrays. Measured on albert (2 cores, the lead's planning benchmarks on
+the other one; the old implementation in the same process, interleaved; median over 1500
+random configurations): checking one configuration against 170 constraints among 11 frames
+(``check_170`` of ``benchmarks/planning.py``), FK included, takes 159 µs for ``satisfied``
+(349 µs before: FK 51, the values about 120, the four region groups the rest), 151 µs for
+``violations`` and 467 µs for ``distances`` (568 before), against 6.4 ms for
+:meth:`~pbd.constraints.ConstraintSet.satisfied` on a :class:`RobotWorldState`. The largest
+geometric arc set of the pour-in preliminary model (n4 -> n5, 58 constraints: 51 convex hulls,
+4 sphere and 3 cone sectors) takes 145 µs for ``satisfied`` (299 before) with the objects at
+rest as ``benchmarks/planning.py`` checks it (no frame of that set moves with the robot) and
+185 µs (377 before) with the bottle held by the right palm, so that FK and changing values
+count; ``distances`` 354 and 1105 µs. ``benchmarks/check_breakdown.py`` splits a check into
+its stages (check_170: FK 33, values 74, inclusion 57 µs; pour-in at rest: FK 7, values 46,
+sectors 34, hulls 57 µs, measured interleaved, hence above the figures of a call alone).
 
 Configuration constraints read ``Q`` directly. Other constraint types (force, moment, contact,
 collision, grasp quality) are evaluated through ``state_factory`` (a callable building a
@@ -39,7 +51,8 @@ The nearest point is held fixed when differentiating (a Gauss-Newton step toward
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+import math
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -56,7 +69,7 @@ from pbd.constraints import (
     PositionConstraint,
     WorldState,
 )
-from pbd.planning._regions import RegionGroup, region_group
+from pbd.planning._regions import FramedInclusion, RegionGroup, hull_order, region_group
 from pbd.planning._state import FrameResolver
 
 StateFactory = Callable[[NDArray[np.float64]], WorldState]
@@ -84,12 +97,151 @@ class _RegionBucket:
     vrows: NDArray[np.intp]  # rows in the stacked cartesian values
     regions: RegionGroup
     gradient: NDArray[np.bool_]  # (m,) whether the region offers a nearest point
+    rows: slice  # the same rows as vrows, a contiguous block
 
 
 def _rotvec(R: NDArray[np.float64]) -> NDArray[np.float64]:
     lead = R.shape[:-2]
     r = Rotation.from_matrix(R.reshape(-1, 3, 3), assume_valid=True).as_rotvec()
     return r.reshape((*lead, 3))
+
+
+#: Rotation angles above ``pi - _NEAR_PI`` take the quaternion form of the rotation vector.
+_NEAR_PI = 1e-4
+
+# Entries (i, j) of R = R3^T R1 read by the rotation vector: skew part w = (R21 - R12,
+# R02 - R20, R10 - R01) and the diagonal.
+_W_PLUS = ((2, 1), (0, 2), (1, 0))
+_W_MINUS = ((1, 2), (2, 0), (0, 1))
+_DIAG = ((0, 0), (1, 1), (2, 2))
+
+
+def _near_pi_rotvec(
+    r21: float,
+    r02: float,
+    r10: float,
+    r12: float,
+    r20: float,
+    r01: float,
+    r00: float,
+    r11: float,
+    r22: float,
+) -> list[float]:
+    """Rotation vector of a rotation matrix ``R`` near pi, as scipy gives it.
+
+    The axis is the quaternion's vector part of
+    :meth:`scipy.spatial.transform.Rotation.from_matrix` (the case of the largest diagonal
+    entry ``i``: ``q_m = R_mi + R_im``, ``q_i = 1 - tr + 2 R_ii``, scalar part ``w_i`` of the
+    skew part ``w = (R21 - R12, R02 - R20, R10 - R01)``), with scipy's canonical sign (the first
+    non-zero of ``(w_i, q)`` positive): at pi exactly the sign of the value is that of rounding
+    noise, and the reference evaluation (:mod:`pbd.constraints`) uses scipy. The angle is
+    ``atan2(|w|, tr - 1)``. Plain floats (the entries in the order of the kernel's gather):
+    the near-pi rows are few per call.
+    """
+    tr = r00 + r11 + r22
+    w0, w1, w2 = r21 - r12, r02 - r20, r10 - r01
+    theta = math.atan2(math.sqrt(w0 * w0 + w1 * w1 + w2 * w2), tr - 1.0)
+    c = 1.0 - tr
+    # near pi the trace (about -1) is never the largest of (R00, R11, R22, tr); ties: first
+    if r00 >= r11 and r00 >= r22:
+        q0, q1, q2, lead = c + (r00 + r00), r10 + r01, r20 + r02, w0
+    elif r11 >= r22:
+        q0, q1, q2, lead = r01 + r10, c + (r11 + r11), r21 + r12, w1
+    else:
+        q0, q1, q2, lead = r02 + r20, r12 + r21, c + (r22 + r22), w2
+    if lead == 0.0:
+        lead = q0 if q0 != 0.0 else q1 if q1 != 0.0 else q2
+    f = (-theta if lead < 0.0 else theta) / math.sqrt(q0 * q0 + q1 * q1 + q2 * q2)
+    return [f * q0, f * q1, f * q2]
+
+
+class _CartKernel:
+    """Position, direction and orientation values of all cartesian rows in a few numpy calls.
+
+    With ``B = [R_0 | t_0 | R_1 | t_1 | ...]`` ``(3, 4F)`` the top rows of all F frame poses,
+    every value is a block of ``B^T (B G)``: ``G`` ``(4F, K)`` is a constant matrix whose columns
+    pick frame columns (``R_b``), differences of origins (``t1 - t2``, one +1 and one -1) or
+    axes (``R1 a``, the axis in the rows of ``R_1``), and ``(B^T X)[4a + i, k] = (R_a^T X)[i, k]``.
+    So one copy, two BLAS products and one gather replace the per-type gathers and batched 3x3
+    products. Each row then gives
+
+    * position (Eq. 3.7): ``R3^T (t1 - t2)``;
+    * direction (Eq. 3.9): ``R3^T (R1 a)``;
+    * orientation (Eq. 3.8): the rotation vector of ``R = R3^T R1`` from its skew part
+      ``w = (R21 - R12, R02 - R20, R10 - R01) = 2 sin(theta) k`` and trace
+      ``1 + 2 cos(theta)``: ``theta = atan2(|w|, tr - 1)``, ``r = theta w / |w|``. Its rounding
+      error is about ``eps / sin(theta)`` (1e-12 rad at ``pi - _NEAR_PI``), so angles nearer to
+      pi take the quaternion axis of :func:`_near_pi_rotvec` (exact relations of pi between
+      frames of one link, e.g. a palm and a TCP, are common). Elsewhere the two forms and
+      scipy's ``Rotation.as_rotvec`` agree to ~1e-15.
+
+    The rotation vector is computed for every row (per-call overhead, not array size, dominates
+    at the planner's batch sizes) and the row's type selects it. The exact zeros of ``G`` make a
+    non-finite pose spread to all rows; the caller then evaluates type by type.
+    """
+
+    def __init__(self, types: Sequence[_TypeGroup], F: int, M: int):
+        self.M = M
+        L = 4 * F
+        extra: dict[tuple, int] = {}
+        cols: list[NDArray[np.float64]] = []
+
+        def column(key: tuple, vec: NDArray[np.float64]) -> int:
+            if key not in extra:
+                extra[key] = L + len(cols)
+                cols.append(vec)
+            return extra[key]
+
+        # (row, column) of B^T (B G) for each row: value (3), w+ (3), w- (3), diagonal (3)
+        at = np.zeros((M, 12, 2), dtype=np.intp)
+        kind = np.zeros(M, dtype=bool)
+        for g in types:
+            for r, a, b1, b2, ax in zip(g.vrows, g.i3, g.i1, g.i2, g.axes, strict=True):
+                rot = [(4 * a + i, 4 * b1 + j) for i, j in _W_PLUS + _W_MINUS + _DIAG]
+                if g.kind == "orientation":
+                    kind[r] = True
+                    at[r] = rot[-3:] + rot
+                    continue
+                v = np.zeros(L)
+                if g.kind == "position":
+                    v[4 * b1 + 3] += 1.0
+                    v[4 * b2 + 3] -= 1.0  # b1 = b2 gives zero, t1 - t2 exactly
+                    k = column(("p", b1, b2), v)
+                else:
+                    v[4 * b1 : 4 * b1 + 3] = ax
+                    k = column(("d", b1, *ax), v)
+                at[r] = [(4 * a + i, k) for i in range(3)] + rot
+        K = L + len(cols)
+        self.G = np.concatenate([np.eye(L), np.array(cols).reshape(len(cols), L).T], axis=1)
+        self.idx = np.ascontiguousarray((at[..., 0] * K + at[..., 1]).T)  # (12, M)
+        self.is_rot = kind
+        self.any_rot = bool(kind.any())
+        self.c_shift = np.where(kind, 1.0, -np.inf)
+
+    def __call__(self, P: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Component-major values ``(n, 3, M)`` from finite poses ``(n, F, 4, 4)``."""
+        n = P.shape[0]
+        B = P[:, :, :3, :].transpose(0, 2, 1, 3).reshape(n, 3, -1)
+        W = np.matmul(B.transpose(0, 2, 1), B @ self.G).reshape(n, -1)
+        Z = W.take(self.idx, axis=1)  # (n, 12, M)
+        if not self.any_rot:
+            return Z[:, :3]
+        w = Z[:, 3:6] - Z[:, 6:9]
+        s = w * w
+        s = s[:, 0] + s[:, 1] + s[:, 2]
+        np.sqrt(s, out=s)  # |w| = 2 sin(theta)
+        c = Z[:, 9] + Z[:, 10]
+        c += Z[:, 11]
+        c -= self.c_shift  # 2 cos(theta); +inf (theta = 0) on the other rows
+        theta = np.arctan2(s, c)
+        # s = 0: theta = 0 and w = 0 (the identity; theta = pi is the near-pi case)
+        np.maximum(s, 1e-300, out=s)
+        np.divide(theta, s, out=s)
+        rot = w * s[:, None]
+        if theta.max() > np.pi - _NEAR_PI:
+            nn, mm = np.nonzero(theta > np.pi - _NEAR_PI)
+            rot[nn, :, mm] = [_near_pi_rotvec(*e) for e in Z[nn, 3:12, mm].tolist()]
+        return np.where(self.is_rot, rot, Z[:, :3])
 
 
 def _skew(v: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -149,13 +301,11 @@ class CompiledConstraints:
         self.ids = tuple(c.id for c in self.constraints)
         self.m = len(self.constraints)
         jindex = {n: i for i, n in enumerate(joint_names)}
-        frames: dict[str, int] = {}
-
-        def fidx(f: str) -> int:
-            if f not in frames:
-                resolver.spec(f)  # unknown frames fail here, at compile time
-                frames[f] = len(frames)
-            return frames[f]
+        # Frames in first-use order, those that move with the robot first (one block of the
+        # resolver's pose stack; unknown frames fail here, at compile time).
+        used = [f for c in self.constraints if isinstance(c, _CART) for f in c.frames[:3]]
+        order = sorted(dict.fromkeys(used), key=lambda f: not resolver.depends_on_q(f))
+        frames = {f: i for i, f in enumerate(order)}
 
         by_type: dict[str, list[int]] = {}
         self._config: list[tuple[int, NDArray[np.intp], Constraint]] = []
@@ -176,8 +326,23 @@ class CompiledConstraints:
             names = ", ".join(self.ids[j] for j in self._other)
             raise PbdError(f"constraints {names} need a state_factory (simulator state)")
 
-        # Cartesian values are stacked type by type: row r holds constraint cart_cols[r].
-        cart_cols = [j for cols in by_type.values() for j in cols]
+        # Cartesian values are stacked region kind by region kind (row r holds constraint
+        # cart_cols[r]), so that every region bucket reads a contiguous block of rows; the kinds
+        # that FramedInclusion tests together come first, and hulls in hull_order.
+        by_region: dict[type, list[int]] = {}
+        for cols in by_type.values():
+            for j in cols:
+                by_region.setdefault(type(self.constraints[j].region), []).append(j)
+
+        def framed(kind: type) -> bool:
+            regs = (self.constraints[j].region for j in by_region[kind])
+            return kind in FramedInclusion.KINDS and all(r.dim == 3 for r in regs)
+
+        by_region = dict(sorted(by_region.items(), key=lambda kv: not framed(kv[0])))
+        for cols in by_region.values():
+            cols.sort()
+            cols[:] = [cols[i] for i in hull_order([self.constraints[j].region for j in cols])]
+        cart_cols = [j for cols in by_region.values() for j in cols]
         self._cart_cols = np.array(cart_cols, dtype=np.intp)
         vrow = {j: r for r, j in enumerate(cart_cols)}
         self._types: list[_TypeGroup] = []
@@ -187,54 +352,77 @@ class CompiledConstraints:
                 _TypeGroup(
                     kind,
                     np.array([vrow[j] for j in cols], dtype=np.intp),
-                    np.array([fidx(c.frames[0]) for c in cs], dtype=np.intp),
-                    np.array([fidx(c.frames[1]) for c in cs], dtype=np.intp),
-                    np.array([fidx(c.frames[2]) for c in cs], dtype=np.intp),
+                    np.array([frames[c.frames[0]] for c in cs], dtype=np.intp),
+                    np.array([frames[c.frames[1]] for c in cs], dtype=np.intp),
+                    np.array([frames[c.frames[2]] for c in cs], dtype=np.intp),
                     np.array([getattr(c, "axis", (0.0, 0.0, 1.0)) for c in cs], dtype=np.float64),
                 )
             )
-        by_region: dict[type, list[int]] = {}
-        for j in cart_cols:
-            by_region.setdefault(type(self.constraints[j].region), []).append(j)
         self._buckets: list[_RegionBucket] = []
+        start = 0
         for cols in by_region.values():
             rg = region_group([self.constraints[j].region for j in cols])
             grad = np.asarray(getattr(rg, "projectable", np.ones(len(cols), bool)), dtype=bool)
             self._buckets.append(
                 _RegionBucket(
                     np.array(cols, dtype=np.intp),
-                    np.array([vrow[j] for j in cols], dtype=np.intp),
+                    np.arange(start, start + len(cols), dtype=np.intp),
                     rg,
                     grad,
+                    slice(start, start + len(cols)),
                 )
             )
+            start += len(cols)
+        # Inclusion (tol = 0): the framed block at once, the other buckets one by one.
+        nf = sum(len(by_region[k]) for k in by_region if framed(k))
+        rest = self._buckets[sum(1 for k in by_region if framed(k)) :]
+        self._inclusion: list[tuple[slice, NDArray[np.intp], RegionGroup | FramedInclusion]] = [
+            (b.rows, b.cols, b.regions) for b in rest
+        ]
+        if nf:
+            regions = [self.constraints[j].region for j in cart_cols[:nf]]
+            head = (slice(0, nf), self._cart_cols[:nf], FramedInclusion(regions))
+            self._inclusion.insert(0, head)
         self.frames = tuple(frames)
         self._vrow_of = np.full(self.m, -1, dtype=np.intp)
         self._vrow_of[self._cart_cols] = np.arange(self._cart_cols.size)
         self._grad_cols = np.sort(
             np.concatenate([b.cols[b.gradient] for b in self._buckets] or [np.zeros(0, np.intp)])
         ).astype(np.intp)
+        self._kernel = _CartKernel(self._types, len(frames), self._cart_cols.size)
 
     # ------------------------------------------------------------------ values and distances
 
-    def _type_values(self, P: NDArray[np.float64], g: _TypeGroup) -> NDArray[np.float64]:
-        """Values ``(n, m_g, 3)`` of one type group from poses ``(n, F, 4, 4)``."""
-        R3 = P[:, g.i3][..., :3, :3]
-        if g.kind == "position":
-            # P[:, i][..., 3]: a slice between two index arrays would move the indexed axes first.
-            d = P[:, g.i1][..., :3, 3] - P[:, g.i2][..., :3, 3]
-            return np.einsum("nmji,nmj->nmi", R3, d)
-        if g.kind == "direction":
-            u = np.einsum("nmij,mj->nmi", P[:, g.i1][..., :3, :3], g.axes)
-            return np.einsum("nmji,nmj->nmi", R3, u)
-        return _rotvec(np.swapaxes(R3, -1, -2) @ P[:, g.i1][..., :3, :3])
+    def _values_by_type(self, P: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Values ``(n, M, 3)`` type by type (for poses that are not all finite: the kernel's
+        products would spread a NaN to every row)."""
+        V = np.empty((P.shape[0], self._cart_cols.size, 3))
+        for g in self._types:
+            R3 = P[:, g.i3][..., :3, :3]
+            if g.kind == "position":
+                # P[:, i][..., 3]: a slice between index arrays would move the indexed axes first
+                d = P[:, g.i1][..., :3, 3] - P[:, g.i2][..., :3, 3]
+                V[:, g.vrows] = np.einsum("nmji,nmj->nmi", R3, d)
+            elif g.kind == "direction":
+                u = np.einsum("nmij,mj->nmi", P[:, g.i1][..., :3, :3], g.axes)
+                V[:, g.vrows] = np.einsum("nmji,nmj->nmi", R3, u)
+            else:
+                V[:, g.vrows] = _rotvec(np.swapaxes(R3, -1, -2) @ P[:, g.i1][..., :3, :3])
+        return V
+
+    def _cart_cm(
+        self, P: NDArray[np.float64]
+    ) -> tuple[NDArray[np.float64], NDArray[np.bool_] | None]:
+        """Component-major cartesian values ``(n, 3, M)`` (row order of ``_cart_cols``) and
+        which rows are finite ``(n, M)`` (None: all of them)."""
+        if math.isfinite(P.sum()):  # a sum of finite poses is finite
+            return self._kernel(P), None
+        V = self._values_by_type(P)
+        return np.ascontiguousarray(V.transpose(0, 2, 1)), np.isfinite(V).all(axis=-1)
 
     def _cart_values(self, P: NDArray[np.float64]) -> NDArray[np.float64]:
         """Stacked cartesian values ``(n, M, 3)`` (row order of ``_cart_cols``)."""
-        V = np.empty((P.shape[0], self._cart_cols.size, 3))
-        for g in self._types:
-            V[:, g.vrows] = self._type_values(P, g)
-        return V
+        return self._cart_cm(P)[0].transpose(0, 2, 1)
 
     def poses(self, Q: ArrayLike) -> NDArray[np.float64]:
         """World poses ``(n, F, 4, 4)`` of :attr:`frames` for configurations ``(n, dof)``."""
@@ -261,9 +449,9 @@ class CompiledConstraints:
         Q = np.atleast_2d(np.asarray(Q, dtype=np.float64))
         D = np.empty((Q.shape[0], self.m))
         if self._types:
-            V = self._cart_values(self.poses(Q))
+            V, _ = self._cart_cm(self.poses(Q))
             for b in self._buckets:
-                D[:, b.cols] = b.regions.distance(V[:, b.vrows])
+                D[:, b.cols] = b.regions.distance_cm(V[:, :, b.rows])
         for j, idx, c in self._config:
             D[:, j] = c.region.distance(Q[:, idx])
         if self._other:
@@ -273,16 +461,26 @@ class CompiledConstraints:
         # Non-finite values (no information) count as violated, as in pbd.constraints.
         return np.where(np.isfinite(D), D, np.inf)
 
-    def _inside(self, Q: NDArray[np.float64], tol: float = 0.0) -> NDArray[np.bool_]:
-        """``(n, m)``: constraint j holds within ``tol`` (distance <= tol; inclusion at 0)."""
-        ok = np.empty((Q.shape[0], self.m), dtype=bool)
-        if self._types:
-            V = self._cart_values(self.poses(Q))
-            finite = np.all(np.isfinite(V), axis=-1)
-            for b in self._buckets:
-                Vb = V[:, b.vrows]
-                got = b.regions.contains(Vb) if tol <= 0.0 else b.regions.within(Vb, tol)
-                ok[:, b.cols] = got & finite[:, b.vrows]
+    def _parts_inside(
+        self, V: NDArray[np.float64], finite: NDArray[np.bool_] | None, tol: float
+    ) -> Iterator[tuple[NDArray[np.intp], NDArray[np.bool_]]]:
+        """Per block of cartesian rows: its constraint columns and whether they hold within
+        ``tol`` ``(n, m_b)`` (inclusion at 0)."""
+        if tol <= 0.0:
+            for rows, cols, group in self._inclusion:
+                got = group.contains_cm(V[:, :, rows])
+                if finite is not None:
+                    got &= finite[:, rows]
+                yield cols, got
+            return
+        for b in self._buckets:
+            got = b.regions.within_cm(V[:, :, b.rows], tol)
+            if finite is not None:
+                got &= finite[:, b.rows]
+            yield b.cols, got
+
+    def _other_inside(self, Q: NDArray[np.float64], tol: float, ok: NDArray[np.bool_]) -> None:
+        """Fill the columns of configuration and simulator constraints of ``ok`` ``(n, m)``."""
         for j, idx, c in self._config:
             if tol <= 0.0:
                 ok[:, j] = c.region.contains(Q[:, idx])
@@ -293,6 +491,15 @@ class CompiledConstraints:
             for j in self._other:
                 c = self.constraints[j]
                 ok[:, j] = c.satisfied(state) if tol <= 0.0 else c.distance(state) <= tol
+
+    def _inside(self, Q: NDArray[np.float64], tol: float = 0.0) -> NDArray[np.bool_]:
+        """``(n, m)``: constraint j holds within ``tol`` (distance <= tol; inclusion at 0)."""
+        ok = np.empty((Q.shape[0], self.m), dtype=bool)
+        if self._types:
+            V, finite = self._cart_cm(self.poses(Q))
+            for cols, got in self._parts_inside(V, finite, tol):
+                ok[:, cols] = got
+        self._other_inside(Q, tol, ok)
         return ok
 
     def violations(self, Q: ArrayLike, tol: float = 0.0) -> NDArray[np.bool_]:
@@ -306,7 +513,19 @@ class CompiledConstraints:
 
     def satisfied(self, Q: ArrayLike, tol: float = 0.0) -> NDArray[np.bool_]:
         """``(n,)``: True where every constraint holds within ``tol``."""
-        return ~np.any(self.violations(Q, tol), axis=1)
+        Q = np.atleast_2d(np.asarray(Q, dtype=np.float64))
+        if self._config or self._other:
+            return ~np.any(self.violations(Q, tol), axis=1)
+        # Only cartesian constraints: reduce block by block, without the (n, m) table, and stop
+        # once every configuration violates something.
+        ok = np.ones(Q.shape[0], dtype=bool)
+        if self._types:
+            V, finite = self._cart_cm(self.poses(Q))
+            for _, got in self._parts_inside(V, finite, tol):
+                ok &= np.logical_and.reduce(got, axis=1)
+                if not ok.any():
+                    break
+        return ok
 
     def total_distance(self, Q: ArrayLike) -> NDArray[np.float64]:
         """Sum of the constraint distances ``(n,)`` (the RGD objective, §3.4.1)."""

@@ -199,6 +199,13 @@ class GoalSampler:
         Standard deviation (rad) of the IK seeds drawn around the seed configuration in
         every fourth attempt (every fourth other one seeds from a uniformly random
         configuration, the rest from the seed configuration itself).
+    nudge : float
+        A chain whose violated constraints at the seed are all within this distance (m or
+        rad) is left to projection in every other attempt instead of sampled
+        (:meth:`_chain_roles`).
+    project_seed : bool
+        The first attempt projects the seed itself (no region sample, no IK): when the
+        projection converges, the goal nearest to the start.
     """
 
     def __init__(
@@ -221,6 +228,8 @@ class GoalSampler:
         branch_tries: int = 8,
         escape_iter: int = 0,
         seed_spread: float = 0.3,
+        nudge: float = 0.01,
+        project_seed: bool = True,
     ):
         self.node = node
         self.arcs = tuple(arcs)
@@ -238,6 +247,8 @@ class GoalSampler:
         self.margin = float(margin)
         self.rgd_iter = int(rgd_iter)
         self.seed_spread = float(seed_spread)
+        self.nudge = float(nudge)
+        self.project_seed = bool(project_seed)
         self.resolver = node.resolver
         self.target = node
         if project_arcs and any(a.m for a in self.arcs):
@@ -459,36 +470,74 @@ class GoalSampler:
         return res.q
 
     def _held_chains(self, q: NDArray[np.float64]) -> frozenset[int]:
-        """Chains that need not move at ``q``: every required constraint on a body they move
-        holds there (e.g. the resting hand of a two-handed task while the other hand grasps).
+        """Chains that need not move at ``q`` (:meth:`_chain_roles`)."""
+        return self._chain_roles(q)[0]
 
-        Empty when every chain would be held (nothing left to sample) or when a violated
-        constraint's body moves with no chain. Re-solving a held arm by IK from random seeds
-        finds other elbow branches of the same pose, often in self-collision or in the table
-        (pour-in n2: most satisfied goals collided that way).
+    def _chain_roles(self, q: NDArray[np.float64]) -> tuple[frozenset[int], frozenset[int]]:
+        """Chains that need not move at ``q`` (held) and those that need to move a little
+        only (nudged).
+
+        Held: every required constraint on a body they move holds there (e.g. the resting
+        hand of a two-handed task while the other hand grasps), or is violated only relative
+        to a body of a chain that moves anyway. A violated constraint whose robot frames all
+        move with one chain makes that chain move; one relating bodies of several chains
+        (pour-in n5: the bottle's opening in the right hand relative to the cup in the left)
+        is left to a chain that moves for another constraint when there is one, else to the
+        chain of its first frame.
+
+        Nudged: moving chains whose violated constraints are all within ``nudge`` (distance,
+        m or rad) at ``q``; projection from ``q`` can fix them (pour-in n5: the cup held by
+        the left hand 0.3° outside its learned orientation region, while the right hand must
+        carry the bottle 20 cm).
+
+        Held is empty when every chain would be held (nothing left to sample) or when a
+        violated constraint's body moves with no chain. Re-solving a held arm by IK from
+        random seeds finds other elbow branches of the same pose, often in self-collision or
+        in the table (pour-in n2: most satisfied goals collided that way).
         """
+        none: tuple[frozenset[int], frozenset[int]] = (frozenset(), frozenset())
         if len(self.chains) < 2:
-            return frozenset()
+            return none
         parts = [self.target] if self.target is not self.node else [self.node, *self.arcs]
         cs = [c for p in parts for c in p.constraints]
         viol = np.concatenate([p.violations(q[None], self.tol)[0] for p in parts])
-        moving = set()
-        for c, v in zip(cs, viol, strict=True):
+        if not viol.any():
+            return none
+        dist = np.concatenate([p.distances(q[None])[0] for p in parts])
+        need: dict[int, float] = {}  # moving chain -> its largest violation
+        shared: list[tuple[list[int], float]] = []
+        for c, v, d in zip(cs, viol, dist, strict=True):
             if not v:
                 continue
             body = c.frames[0]
             if body in self.chains:  # a configuration constraint names its chain
-                moving.add(self.chains.index(body))
+                k = self.chains.index(body)
+                need[k] = max(need.get(k, 0.0), float(d))
                 continue
-            try:
-                on_robot = self.resolver.depends_on_q(body)
-            except (KeyError, ValueError):
-                return frozenset()
-            if not on_robot:
-                return frozenset()
-            moving.add(self._chain_of(body, q))
-        held = frozenset(range(len(self.chains))) - moving
-        return held if len(held) < len(self.chains) else frozenset()
+            ks: list[int] = []
+            for f in dict.fromkeys(c.frames):
+                try:
+                    on_robot = self.resolver.depends_on_q(f)
+                except (KeyError, ValueError):
+                    return none
+                if on_robot:
+                    k = self._chain_of(f, q)
+                    if k not in ks:
+                        ks.append(k)
+            if not ks:  # nothing the robot moves can fix it
+                return none
+            if len(ks) == 1:
+                need[ks[0]] = max(need.get(ks[0], 0.0), float(d))
+            else:
+                shared.append((ks, float(d)))
+        for ks, d in shared:
+            if not set(need).intersection(ks):
+                need[ks[0]] = d
+        held = frozenset(range(len(self.chains))) - set(need)
+        nudged = frozenset(k for k, d in need.items() if d <= self.nudge)
+        if len(held) == len(self.chains):
+            return none
+        return held, nudged
 
     def _other_branch(
         self, q: NDArray[np.float64], rng: np.random.Generator
@@ -560,26 +609,34 @@ class GoalSampler:
         rng = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
         q_seed = np.asarray(q_seed, dtype=np.float64)
         self._q_seed = q_seed
-        held = self._held_chains(q_seed)
+        held, nudged = self._chain_roles(q_seed)
         self._held = held
-        # Random IK seeds only for the chains that must move (a held arm keeps its branch).
-        move_idx = (
-            np.unique(np.concatenate([c for k, c in enumerate(self._chain_cols) if k not in held]))
-            if len(held) < len(self.chains)
-            else self.chain_idx
-        )
-        groups = [
-            bodies
-            for bodies in self._groups.values()
-            if self._chain_of(bodies[0], q_seed) not in held
-        ]
+
+        def joints(ks: Sequence[int]) -> NDArray[np.intp]:
+            return np.unique(np.concatenate([self._chain_cols[k] for k in ks]))
+
+        moving = [k for k in range(len(self.chains)) if k not in held]
+        move_idx = joints(moving)
+        # Every other attempt the nudged chains are not sampled: projection alone moves them
+        # from the seed (goals next to it); in the others they are sampled like the rest.
+        sampled = {
+            keep: [k for k in moving if not (keep and k in nudged)] for keep in (False, True)
+        }
+        seed_idx = {keep: joints(ks) if ks else move_idx for keep, ks in sampled.items()}
+        groups = {
+            keep: [b for b in self._groups.values() if self._chain_of(b[0], q_seed) in ks]
+            for keep, ks in sampled.items()
+        }
+        seed_projected = False
         projector = ConstraintProjector(
             self.target,
             self.lower,
             self.upper,
             tol=self.tol,
             rng=rng,
-            active=self.chain_idx,
+            # A held arm stays where it is: projection moves the others only, so that every
+            # goal keeps it at the seed and the segment to the goal can leave it out.
+            active=move_idx,
             margin=self.margin,
             rgd_iter=self.rgd_iter,
             escape_iter=self.escape_iter,
@@ -600,28 +657,35 @@ class GoalSampler:
                 break
             attempts += 1
             q = q_seed.copy()
+            keep = bool(nudged) and attempts % 2 == 1
+            if keep and not sampled[True]:
+                # Nothing but nudged chains moves: the seed's projection is one goal.
+                if seed_projected:
+                    keep = False
+                seed_projected = True
             chosen = []
-            for bodies in groups:
+            for bodies in groups[keep] if attempts > 1 or not self.project_seed else ():
                 ps = self.pairs[bodies[int(rng.integers(len(bodies)))]]
                 chosen.append(ps[int(rng.integers(len(ps)))])
+            sidx = seed_idx[keep]
             if chosen and attempts % 4 == 0:
                 # Every fourth attempt seeds IK from a random arm configuration: IK from the
                 # current configuration keeps finding the same (possibly colliding) branch,
                 # e.g. elbow down into a table.
-                q[move_idx] = rng.uniform(self.lower[move_idx], self.upper[move_idx])
+                q[sidx] = rng.uniform(self.lower[sidx], self.upper[sidx])
             elif chosen and attempts % 4 == 2:
                 # And every fourth from near it: random seeds put most goals on other IK
                 # branches, 3-8 rad from the start (learned pour-in n5: 3 of 4 goals), which
                 # a constrained segment cannot reach (it must keep the held objects on the
                 # demonstrated way); a goal near the start is one the planner connects to.
-                near = q_seed[move_idx] + rng.normal(0.0, self.seed_spread, move_idx.size)
-                q[move_idx] = np.clip(near, self.lower[move_idx], self.upper[move_idx])
+                near = q_seed[sidx] + rng.normal(0.0, self.seed_spread, sidx.size)
+                q[sidx] = np.clip(near, self.lower[sidx], self.upper[sidx])
             if chosen:
                 for pair in self._order(chosen):
                     T = self._body_pose(pair, q, rng)
                     q = self._ik(T, pair.frame, q, int(rng.integers(2**31)))
-            else:
-                q[move_idx] = rng.uniform(self.lower[move_idx], self.upper[move_idx])
+            elif not (keep and not sampled[True]) and (attempts > 1 or not self.project_seed):
+                q[sidx] = rng.uniform(self.lower[sidx], self.upper[sidx])
             pre = self.node.violations(q[None], self.tol)[0] if chosen else None
             res = projector(q)
             q = res.q

@@ -177,6 +177,12 @@ class GraphPlanner:
     nearest_goals_first : bool
         Hand a node's goals to the segment planner nearest first (joint-space distance from
         the segment's start) instead of in the order they were sampled.
+    hold_still : bool
+        Plan a segment over the arms that move only: an arm at the same joints in the
+        segment's start and in all of its goals (goal sampling holds an arm whose
+        constraints hold at the start, :meth:`GoalSampler.sample`) keeps them along the
+        path. Bimanual pour-in: the hand holding the cup on the table stays still while the
+        other pours, and the pour's segments search 7 instead of 14 joints.
     time_limit : float
         Overall limit, s (thesis: 30 s).
     max_segment_attempts : int
@@ -240,6 +246,7 @@ class GraphPlanner:
         settle: Settle | None = None,
         min_goals_after: float = 0.5,
         nearest_goals_first: bool = True,
+        hold_still: bool = True,
     ):
         if backend not in ("cbirrt", "ompl"):
             raise ValueError(f"backend must be 'cbirrt' or 'ompl', got {backend!r}")
@@ -277,6 +284,7 @@ class GraphPlanner:
         self.settle = settle
         self.min_goals_after = float(min_goals_after)
         self.nearest_goals_first = bool(nearest_goals_first)
+        self.hold_still = bool(hold_still)
 
     def _compile(
         self, constraints: Sequence, resolver: FrameResolver | None = None, skip=frozenset()
@@ -613,7 +621,7 @@ class GraphPlanner:
                 continue
             attempts[level] += 1
             _, arc_cc, _, free, far, sel = compiled[level]  # type: ignore[misc]
-            idx = self._joints_of(sel)
+            idx = self._joints_of(self._moving(sel, q0, goals) if self.hold_still else sel)
             bad = arc_cc.violations(q0[None], self.tol)[0] if arc_cc.m else np.zeros(0, bool)
             if bad.any() and np.array_equal(q0, q_start):
                 # The robot's start is not a demonstrated one: the constraints of the first
@@ -665,6 +673,19 @@ class GraphPlanner:
             tuple(order),
             tuple(sorted(relaxed)),
         )
+
+    def _moving(
+        self, sel: Sequence[int], q0: NDArray[np.float64], goals: NDArray[np.float64]
+    ) -> tuple[int, ...]:
+        """The chains of ``sel`` whose joints differ between ``q0`` and some goal (``sel``
+        itself when none does)."""
+        moving = tuple(
+            k
+            for k in sel
+            if np.abs(goals[:, self._joints_of([k])] - q0[self._joints_of([k])]).max(initial=0.0)
+            > 1e-12
+        )
+        return moving or tuple(sel)
 
     def _joints_of(self, sel: Sequence[int]) -> NDArray[np.intp]:
         """The joint indices of the chains ``sel`` (indices into ``self.chains``)."""

@@ -8,9 +8,16 @@ Eq. 3.32–3.35, cylinder sector Eq. 3.36–3.39, hypercube Eq. 3.23–3.24), wr
 parameter arrays; the tests check them against the region classes.
 
 Convex hulls (Eq. 3.40–3.42) use :class:`HullGroup`: the facets of all full-rank 3-D hulls in
-one batched product, the exact part only for the values outside. Regions of other kinds
-(ellipsoid sequences, composites) use :class:`GenericGroup`, one call of the region's own methods
-per region.
+one batched product, the exact part only for the values outside; single-point hulls (rank 0)
+are a distance each, in the same call. Regions of other kinds (ellipsoid sequences, composites)
+use :class:`GenericGroup`, one call of the region's own methods per region.
+
+At the planner's sizes (one configuration, tens of regions) numpy costs per call, and an
+elementwise call on an ``(n, m, 3)`` array's components (inner loop of length 3) several
+times more than on contiguous ``(n, m)`` components. :class:`~pbd.planning.CompiledConstraints`
+therefore passes values component-major, ``(n, 3, m)``, to the ``*_cm`` methods, and tests the
+inclusion of boxes, hypercubes and sphere, cylinder and cone sectors of any mix at once with
+:class:`FramedInclusion` (one feature stack, one pair of comparisons).
 """
 
 from __future__ import annotations
@@ -85,39 +92,91 @@ class RegionGroup(ABC):
         """``(n, m)``: distance at most ``tol`` (m or rad)."""
         return self.distance(V) <= tol
 
+    # Component-major forms: values ``(n, k, m)`` (value j of region r at ``[:, :, r]``), as
+    # :class:`~pbd.planning.CompiledConstraints` stacks them. On the planner's small arrays numpy
+    # costs per call and per inner-loop run, and an inner axis of length k = 3 makes every
+    # elementwise call several times slower than on contiguous ``(n, m)`` components.
+
+    def contains_cm(self, V: NDArray[np.float64]) -> NDArray[np.bool_]:
+        """:meth:`contains` of component-major values ``(n, k, m)`` -> ``(n, m)``."""
+        return self.contains(V.transpose(0, 2, 1))
+
+    def within_cm(self, V: NDArray[np.float64], tol: float) -> NDArray[np.bool_]:
+        """:meth:`within` of component-major values ``(n, k, m)`` -> ``(n, m)``."""
+        return self.within(V.transpose(0, 2, 1), tol)
+
+    def distance_cm(self, V: NDArray[np.float64]) -> NDArray[np.float64]:
+        """:meth:`distance` of component-major values ``(n, k, m)`` -> ``(n, m)``."""
+        return self.distance(V.transpose(0, 2, 1))
+
 
 class _FramedGroup(RegionGroup):
+    """Regions in local frames ``y = R^T (x - c)``, computed as the regions do: ``x R - c R``.
+
+    The component-major local values are three multiply-adds of ``(n, m)`` components with
+    ``(3, 1, m)`` columns of R (``_Rc[i][j, 0, r] = R_r[i, j]``), ``(3, n, m)`` out.
+    """
+
     def __init__(self, regions: Sequence[Box | Sphere | Cylinder]):
         self.R = np.stack([r.frame.R for r in regions])  # (m, 3, 3)
         self.cR = np.stack([r.frame.center @ r.frame.R for r in regions])  # (m, 3)
+        self._Rc = tuple(np.ascontiguousarray(self.R[:, i, :].T)[:, None, :] for i in range(3))
+        self._cRc = np.ascontiguousarray(self.cR.T)[:, None, :]
+
+    def _rot_cm(self, V: NDArray[np.float64]) -> NDArray[np.float64]:
+        """``x R`` of component-major values ``(n, 3, m)``, ``(3, n, m)``."""
+        Y = V[:, 0] * self._Rc[0]
+        Y += V[:, 1] * self._Rc[1]
+        Y += V[:, 2] * self._Rc[2]
+        return Y
+
+    def _local_cm(self, V: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Local values ``(3, n, m)`` of component-major values ``(n, 3, m)``."""
+        Y = self._rot_cm(V)
+        Y -= self._cRc
+        return Y
 
     def _local(self, V: NDArray[np.float64]) -> NDArray[np.float64]:
-        # Row form of R^T (x - c): x R - c R.
-        return np.einsum("nmi,mij->nmj", V, self.R) - self.cR
+        """Local values ``(n, m, 3)`` of values ``(n, m, 3)`` (the same numbers as _local_cm)."""
+        return np.moveaxis(self._local_cm(V.transpose(0, 2, 1)), 0, -1)
 
     def _world(self, Y: NDArray[np.float64]) -> NDArray[np.float64]:
         return np.einsum("nmj,mij->nmi", Y + self.cR, self.R)
 
+    def contains(self, V: NDArray[np.float64]) -> NDArray[np.bool_]:
+        return self.contains_cm(V.transpose(0, 2, 1))
+
+    def distance(self, V: NDArray[np.float64]) -> NDArray[np.float64]:
+        return self.distance_cm(V.transpose(0, 2, 1))
+
 
 class BoxGroup(_FramedGroup):
-    """Oriented boxes (Eq. 3.27)."""
+    """Oriented boxes (Eq. 3.27), tested as :class:`pbd.regions.Box`: ``x R`` against the
+    bounds shifted by ``c R``."""
 
     def __init__(self, regions: Sequence[Box]):
         super().__init__(regions)
         self.lo = np.stack([r.lower for r in regions])
         self.hi = np.stack([r.upper for r in regions])
+        self._loc = np.ascontiguousarray(np.stack([r._lo for r in regions]).T)[:, None, :]
+        self._hic = np.ascontiguousarray(np.stack([r._hi for r in regions]).T)[:, None, :]
 
-    def contains(self, V: NDArray[np.float64]) -> NDArray[np.bool_]:
-        Y = self._local(V)
-        return np.all((Y >= self.lo) & (Y <= self.hi), axis=-1)
+    def contains_cm(self, V: NDArray[np.float64]) -> NDArray[np.bool_]:
+        Y = self._rot_cm(V)
+        ok = Y >= self._loc
+        ok &= Y <= self._hic
+        return np.logical_and.reduce(ok, axis=0)
 
-    def distance(self, V: NDArray[np.float64]) -> NDArray[np.float64]:
-        Y = self._local(V)
-        d = np.maximum(self.lo - Y, 0.0) + np.maximum(Y - self.hi, 0.0)
-        return np.sqrt(np.einsum("nmi,nmi->nm", d, d))
+    def distance_cm(self, V: NDArray[np.float64]) -> NDArray[np.float64]:
+        Y = self._rot_cm(V)
+        d = np.maximum(self._loc - Y, 0.0)
+        d += np.maximum(Y - self._hic, 0.0)
+        d *= d
+        return np.sqrt(d[0] + d[1] + d[2])
 
     def project(self, V: NDArray[np.float64]) -> NDArray[np.float64]:
-        return self._world(np.clip(self._local(V), self.lo, self.hi))
+        Y = np.clip(self._rot_cm(V.transpose(0, 2, 1)), self._loc, self._hic)
+        return np.einsum("jnm,mij->nmi", Y, self.R)
 
 
 class HypercubeGroup(RegionGroup):
@@ -126,29 +185,80 @@ class HypercubeGroup(RegionGroup):
     def __init__(self, regions: Sequence[Hypercube]):
         self.lo = np.stack([r.center + r.lower for r in regions])
         self.hi = np.stack([r.center + r.upper for r in regions])
+        self._loc, self._hic = np.ascontiguousarray(self.lo.T), np.ascontiguousarray(self.hi.T)
 
     def contains(self, V: NDArray[np.float64]) -> NDArray[np.bool_]:
         return np.all((V >= self.lo) & (V <= self.hi), axis=-1)
+
+    def contains_cm(self, V: NDArray[np.float64]) -> NDArray[np.bool_]:
+        ok = V >= self._loc
+        ok &= V <= self._hic
+        return np.logical_and.reduce(ok, axis=1)
 
     def distance(self, V: NDArray[np.float64]) -> NDArray[np.float64]:
         d = np.maximum(self.lo - V, 0.0) + np.maximum(V - self.hi, 0.0)
         return np.sqrt(np.einsum("nmi,nmi->nm", d, d))
 
+    def distance_cm(self, V: NDArray[np.float64]) -> NDArray[np.float64]:
+        d = np.maximum(self._loc - V, 0.0)
+        d += np.maximum(V - self._hic, 0.0)
+        return np.sqrt(np.einsum("nkm,nkm->nm", d, d))
+
     def project(self, V: NDArray[np.float64]) -> NDArray[np.float64]:
         return np.clip(V, self.lo, self.hi)
 
 
-class SphereGroup(_FramedGroup):
-    """Sphere sectors (Eq. 3.28–3.31)."""
+class _SectorGroup(_FramedGroup):
+    """Sphere or cylinder sectors: an azimuth arc plus two ranges in the local frame."""
 
-    def __init__(self, regions: Sequence[Sphere]):
-        super().__init__(regions)
+    def _set_arc(self, regions: Sequence[Sphere | Cylinder]) -> None:
         self.r0 = np.array([r.radius[0] for r in regions])
         self.r1 = np.array([r.radius[1] for r in regions])
         self.a0 = np.array([r.angle[0] for r in regions])
         self.w = np.array([r._width for r in regions])
+        self._r0s, self._r1s = self.r0 * self.r0, self.r1 * self.r1
+        self._full = bool(np.all(self.w >= TWO_PI))
+        # an infinite width makes the on-arc test true for full circles without a second mask
+        self._warc = np.where(self.w >= TWO_PI, np.inf, self.w)
+
+    def _on_arc(self, y0: NDArray, y1: NDArray, axis: NDArray) -> NDArray[np.bool_]:
+        """Azimuth on the arc, or on the axis (``axis``: mask of ``y0 = y1 = 0``)."""
+        on = np.mod(np.arctan2(y1, y0) - self.a0, TWO_PI) <= self._warc
+        on |= axis
+        return on
+
+    @abstractmethod
+    def _inside_cm(self, Y: NDArray[np.float64]) -> NDArray[np.bool_]:
+        """Inclusion ``(n, m)`` of local values ``(3, n, m)``."""
+
+    @abstractmethod
+    def _nearest(self, Y: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Nearest local region points ``(n, m, 3)`` of local values ``(n, m, 3)``."""
+
+    def contains_cm(self, V: NDArray[np.float64]) -> NDArray[np.bool_]:
+        return self._inside_cm(self._local_cm(V))
+
+    def distance_cm(self, V: NDArray[np.float64]) -> NDArray[np.float64]:
+        Yc = self._local_cm(V)
+        Y = np.moveaxis(Yc, 0, -1)
+        D = self._nearest(Y) - Y
+        return np.where(self._inside_cm(Yc), 0.0, np.sqrt(np.einsum("nmi,nmi->nm", D, D)))
+
+    def project(self, V: NDArray[np.float64]) -> NDArray[np.float64]:
+        Yc = self._local_cm(V.transpose(0, 2, 1))
+        inside = self._inside_cm(Yc)
+        return np.where(inside[..., None], V, self._world(self._nearest(np.moveaxis(Yc, 0, -1))))
+
+
+class SphereGroup(_SectorGroup):
+    """Sphere sectors (Eq. 3.28–3.31)."""
+
+    def __init__(self, regions: Sequence[Sphere]):
+        super().__init__(regions)
+        self._set_arc(regions)
         self.p0 = np.array([r.polar[0] for r in regions])
         self.p1 = np.array([r.polar[1] for r in regions])
+        self._polar = bool(np.any((self.p0 > 0) | (self.p1 < math.pi)))
 
     def _nearest(self, Y: NDArray[np.float64]) -> NDArray[np.float64]:
         rho = np.hypot(Y[..., 0], Y[..., 1])
@@ -158,38 +268,31 @@ class SphereGroup(_FramedGroup):
         nz, ns = _sector_nearest(Y[..., 2], s, self.r0, self.r1, self.p0, self.p1 - self.p0)
         return np.stack([ns * np.cos(astar), ns * np.sin(astar), nz], axis=-1)
 
-    def _inside(self, Y: NDArray[np.float64]) -> NDArray[np.bool_]:
-        r2 = np.einsum("nmi,nmi->nm", Y, Y)
-        ok = (r2 >= self.r0**2) & (r2 <= self.r1**2)
-        rho = np.hypot(Y[..., 0], Y[..., 1])
-        theta = np.arctan2(rho, Y[..., 2])
-        ok &= ((theta >= self.p0) & (theta <= self.p1)) | (r2 == 0)
-        phi = np.arctan2(Y[..., 1], Y[..., 0])
-        ok &= _in_arc(phi, self.a0, self.w) | (rho == 0)
+    def _inside_cm(self, Y: NDArray[np.float64]) -> NDArray[np.bool_]:
+        y0, y1, z = Y
+        r2 = np.einsum("inm,inm->nm", Y, Y)
+        ok = r2 >= self._r0s
+        ok &= r2 <= self._r1s
+        if not (self._polar or not self._full):
+            return ok
+        rho = np.hypot(y0, y1)
+        if self._polar:
+            theta = np.arctan2(rho, z)
+            pol = theta >= self.p0
+            pol &= theta <= self.p1
+            pol |= r2 == 0
+            ok &= pol
+        if not self._full:
+            ok &= self._on_arc(y0, y1, rho == 0)
         return ok
 
-    def contains(self, V: NDArray[np.float64]) -> NDArray[np.bool_]:
-        return self._inside(self._local(V))
 
-    def distance(self, V: NDArray[np.float64]) -> NDArray[np.float64]:
-        Y = self._local(V)
-        D = self._nearest(Y) - Y
-        return np.where(self._inside(Y), 0.0, np.sqrt(np.einsum("nmi,nmi->nm", D, D)))
-
-    def project(self, V: NDArray[np.float64]) -> NDArray[np.float64]:
-        Y = self._local(V)
-        return np.where(self._inside(Y)[..., None], V, self._world(self._nearest(Y)))
-
-
-class CylinderGroup(_FramedGroup):
+class CylinderGroup(_SectorGroup):
     """Cylinder sectors (Eq. 3.36–3.39)."""
 
     def __init__(self, regions: Sequence[Cylinder]):
         super().__init__(regions)
-        self.r0 = np.array([r.radius[0] for r in regions])
-        self.r1 = np.array([r.radius[1] for r in regions])
-        self.a0 = np.array([r.angle[0] for r in regions])
-        self.w = np.array([r._width for r in regions])
+        self._set_arc(regions)
         self.h0 = np.array([r.height[0] for r in regions])
         self.h1 = np.array([r.height[1] for r in regions])
 
@@ -197,24 +300,17 @@ class CylinderGroup(_FramedGroup):
         nu, nv = _sector_nearest(Y[..., 0], Y[..., 1], self.r0, self.r1, self.a0, self.w)
         return np.stack([nu, nv, np.clip(Y[..., 2], self.h0, self.h1)], axis=-1)
 
-    def _inside(self, Y: NDArray[np.float64]) -> NDArray[np.bool_]:
-        rho2 = Y[..., 0] ** 2 + Y[..., 1] ** 2
-        z = Y[..., 2]
-        ok = (rho2 <= self.r1**2) & (rho2 >= self.r0**2) & (z >= self.h0) & (z <= self.h1)
-        phi = np.arctan2(Y[..., 1], Y[..., 0])
-        return ok & (_in_arc(phi, self.a0, self.w) | (rho2 == 0))
-
-    def contains(self, V: NDArray[np.float64]) -> NDArray[np.bool_]:
-        return self._inside(self._local(V))
-
-    def distance(self, V: NDArray[np.float64]) -> NDArray[np.float64]:
-        Y = self._local(V)
-        D = self._nearest(Y) - Y
-        return np.where(self._inside(Y), 0.0, np.sqrt(np.einsum("nmi,nmi->nm", D, D)))
-
-    def project(self, V: NDArray[np.float64]) -> NDArray[np.float64]:
-        Y = self._local(V)
-        return np.where(self._inside(Y)[..., None], V, self._world(self._nearest(Y)))
+    def _inside_cm(self, Y: NDArray[np.float64]) -> NDArray[np.bool_]:
+        y0, y1, z = Y
+        rho2 = y0 * y0
+        rho2 += y1 * y1
+        ok = rho2 <= self._r1s
+        ok &= rho2 >= self._r0s
+        ok &= z >= self.h0
+        ok &= z <= self.h1
+        if not self._full:
+            ok &= self._on_arc(y0, y1, rho2 == 0)
+        return ok
 
 
 class ConeGroup(_FramedGroup):
@@ -282,10 +378,10 @@ class ConeGroup(_FramedGroup):
         """World values ``(n, m, 3)`` of local values ``(m, n, 3)``."""
         return (np.matmul(Y, self.RT) + self.c).transpose(1, 0, 2)
 
-    def _eval(self, Y: NDArray[np.float64], nearest: bool):
-        """Inclusion ``(m, n)`` of local values ``Y`` ``(m, n, 3)`` and, if ``nearest``, their
-        nearest region points ``(m, n, 3)`` in the local frames (else None)."""
-        y0, y1, z = Y[..., 0], Y[..., 1], Y[..., 2]
+    def _eval(self, y0: NDArray, y1: NDArray, z: NDArray, nearest: bool):
+        """Inclusion ``(m, n)`` of local values ``(y0, y1, z)`` (each ``(m, n)``) and, if
+        ``nearest``, their nearest region points ``(m, n, 3)`` in the local frames (else None).
+        """
         rho2 = y0 * y0 + y1 * y1
         z2 = z * z
         phi = np.arctan2(y1, y0)
@@ -314,18 +410,31 @@ class ConeGroup(_FramedGroup):
         nz = np.where(poly, z, nv)
         return inside, np.stack([ns * np.cos(astar), ns * np.sin(astar), nz], axis=-1)
 
+    def _local_parts(self, V: NDArray[np.float64]) -> tuple[NDArray, NDArray]:
+        """Local values ``(m, n, 3)`` of values ``(n, m, 3)`` and their contiguous components
+        ``(3, m, n)`` (the elementwise tests run several times faster on those)."""
+        Y = self._local(V)
+        return Y, np.ascontiguousarray(np.moveaxis(Y, -1, 0))
+
     def contains(self, V: NDArray[np.float64]) -> NDArray[np.bool_]:
-        return self._eval(self._local(V), False)[0].T
+        return self._eval(*self._local_parts(V)[1], False)[0].T
+
+    def contains_cm(self, V: NDArray[np.float64]) -> NDArray[np.bool_]:
+        # the (m, n, 3) copy keeps the local frames' rounding that of the public methods
+        return self.contains(np.ascontiguousarray(V.transpose(0, 2, 1)))
 
     def distance(self, V: NDArray[np.float64]) -> NDArray[np.float64]:
-        Y = self._local(V)
-        inside, N = self._eval(Y, True)
+        Y, y = self._local_parts(V)
+        inside, N = self._eval(*y, True)
         D = N - Y
         return np.where(inside, 0.0, np.sqrt(np.einsum("mni,mni->mn", D, D))).T
 
+    def distance_cm(self, V: NDArray[np.float64]) -> NDArray[np.float64]:
+        return self.distance(np.ascontiguousarray(V.transpose(0, 2, 1)))
+
     def project(self, V: NDArray[np.float64]) -> NDArray[np.float64]:
-        Y = self._local(V)
-        inside, N = self._eval(Y, True)
+        Y, y = self._local_parts(V)
+        inside, N = self._eval(*y, True)
         return np.where(inside.T[..., None], V, self._world(N))
 
 
@@ -357,6 +466,139 @@ class GenericGroup(RegionGroup):
             [hasattr(r, "project") and bool(getattr(r, "projectable", True)) for r in self.regions],
             dtype=bool,
         )
+
+
+class FramedInclusion:
+    """Inclusion of boxes, hypercubes in R^3 and sphere, cylinder and cone sectors, mixed, at once.
+
+    Every one of these tests ranges of a few features of the local value ``y = x R - c R``
+    (``c = 0`` for boxes, which test ``x R`` against bounds shifted by ``c R`` as
+    :class:`pbd.regions.Box` does; ``R = I`` for hypercubes): the coordinates ``y_j`` (box,
+    hypercube; cylinder and cone height), ``rho^2 = y0^2 + y1^2`` (cylinder radius),
+    ``r^2 = rho^2 + y2^2`` and the polar angle ``atan2(rho, y2)`` (sphere), ``rho^2 - y2^2 tan^2
+    p1 <= 0 <= rho^2 - y2^2 tan^2 p0`` (cone: the sign of a difference is exactly the order of
+    the operands) and the azimuth offset ``mod(atan2(y1, y0) - a0, 2 pi) <= width``. So the
+    features of all regions are one ``(K, n, m)`` stack and one pair of comparisons with
+    per-region bounds (infinite where a kind does not test a feature): about 25 numpy calls
+    for any number of regions and kinds instead of 10 to 25 per kind. A value on the axis
+    (``rho^2 = 0``) passes the azimuth test and one at the centre (``r^2 = 0``) the polar
+    test, as in the region classes (which compare ``y0 = y1 = 0`` for spheres: they differ
+    only for values within 1e-154 of the axis, where ``rho^2`` underflows).
+
+    The formulas are those of the region classes except the local frame, three multiply-adds
+    instead of a matrix product (the two differ by rounding, ~1e-16, at region boundaries).
+    Used by :class:`~pbd.planning.CompiledConstraints` for inclusion only; distances and
+    nearest points come from the single-kind groups.
+    """
+
+    KINDS = (Box, Hypercube, Sphere, Cylinder, Cone)
+
+    def __init__(self, regions: Sequence[Region]):
+        m = len(regions)
+        if any(type(r) not in self.KINDS or r.dim != 3 for r in regions):
+            raise TypeError("FramedInclusion takes boxes, hypercubes in R^3 and sectors")
+        R = np.tile(np.eye(3), (m, 1, 1))
+        cR = np.zeros((m, 3))
+        kinds = {type(r) for r in regions}
+        feats = ["y0", "y1", "y2"]
+        if kinds & {Sphere, Cylinder, Cone}:
+            feats.append("rho2")
+        if Sphere in kinds:
+            feats += ["r2", "theta"]
+        if Cone in kinds:
+            feats += ["cone1", "cone0"]
+        arcs = [r for r in regions if isinstance(r, (Sphere, Cylinder, Cone)) and not r._full]
+        if arcs:
+            feats.append("arc")
+        self._feats = {f: k for k, f in enumerate(feats)}
+        lo = np.full((len(feats), m), -np.inf)
+        hi = np.full((len(feats), m), np.inf)
+        self._a0 = np.zeros(m)
+        self._t0s, self._t1s = np.zeros(m), np.zeros(m)
+        ix = self._feats
+        for j, r in enumerate(regions):
+            if isinstance(r, Hypercube):
+                lo[:3, j], hi[:3, j] = r._lo, r._hi
+                continue
+            R[j] = r.frame.R
+            if isinstance(r, Box):
+                lo[:3, j], hi[:3, j] = r._lo, r._hi
+                continue
+            cR[j] = r._cR
+            if not r._full:
+                self._a0[j] = r.angle[0]
+                hi[ix["arc"], j] = r._width
+            if isinstance(r, Sphere):
+                r0, r1 = r.radius
+                lo[ix["r2"], j], hi[ix["r2"], j] = r0 * r0, r1 * r1
+                lo[ix["theta"], j], hi[ix["theta"], j] = r.polar
+            elif isinstance(r, Cylinder):
+                r0, r1 = r.radius
+                lo[ix["rho2"], j], hi[ix["rho2"], j] = r0 * r0, r1 * r1
+                lo[2, j], hi[2, j] = r.height
+            else:
+                lo[2, j], hi[2, j] = r.height
+                self._t1s[j], self._t0s[j] = r._t2[1], r._t2[0]
+                hi[ix["cone1"], j] = 0.0
+                lo[ix["cone0"], j] = 0.0
+        self._Rc = tuple(np.ascontiguousarray(R[:, i, :].T)[:, None, :] for i in range(3))
+        self._cRc = np.ascontiguousarray(cR.T)[:, None, :]
+        self._lo, self._hi = lo[:, None, :], hi[:, None, :]
+        # the polar test passes at the centre: the lower bound as the angle there
+        self._theta_fill = lo[ix["theta"]] if "theta" in ix else None
+
+    def contains_cm(self, V: NDArray[np.float64]) -> NDArray[np.bool_]:
+        """Inclusion ``(n, m)`` of component-major values ``(n, 3, m)``."""
+        ix = self._feats
+        F = np.empty((len(ix), V.shape[0], V.shape[2]))
+        Y = F[:3]
+        np.multiply(V[:, 0], self._Rc[0], out=Y)
+        Y += V[:, 1] * self._Rc[1]
+        Y += V[:, 2] * self._Rc[2]
+        Y -= self._cRc
+        y0, y1, z = Y
+        if "rho2" in ix:
+            rho2 = np.multiply(y0, y0, out=F[ix["rho2"]])
+            rho2 += y1 * y1
+            z2 = z * z
+        if "r2" in ix:
+            r2 = np.add(rho2, z2, out=F[ix["r2"]])
+            theta = np.arctan2(np.hypot(y0, y1), z, out=F[ix["theta"]])
+            np.copyto(theta, self._theta_fill, where=r2 == 0)
+        if "cone1" in ix:
+            c = np.multiply(z2, self._t1s, out=F[ix["cone1"]])
+            np.subtract(rho2, c, out=c)
+            c = np.multiply(z2, self._t0s, out=F[ix["cone0"]])
+            np.subtract(rho2, c, out=c)
+        if "arc" in ix:
+            off = np.arctan2(y1, y0, out=F[ix["arc"]])
+            off -= self._a0
+            np.mod(off, TWO_PI, out=off)
+            np.copyto(off, 0.0, where=rho2 == 0)
+        ok = F >= self._lo
+        ok &= F <= self._hi
+        return np.logical_and.reduce(ok, axis=0)
+
+
+def _run(idx: NDArray[np.intp]) -> NDArray[np.intp] | slice:
+    """``idx`` as a slice when it is a run ``a, a + 1, ..., b`` (else itself)."""
+    if idx.size and np.array_equal(idx, np.arange(idx[0], idx[0] + idx.size)):
+        return slice(int(idx[0]), int(idx[0]) + idx.size)
+    return idx
+
+
+def hull_order(regions: Sequence[Region]) -> list[int]:
+    """An order of ``regions`` for :func:`region_group` that puts the convex hulls that
+    :class:`HullGroup` stacks first (full rank in R^3), then single points, then the rest
+    (stable): each kind is then a slice of the values. The identity for other kinds."""
+
+    def key(j: int) -> int:
+        r = regions[j]
+        if not isinstance(r, ConvexHull) or r.dim != 3:
+            return 2
+        return {3: 0, 0: 1}.get(r.rank, 2)
+
+    return sorted(range(len(regions)), key=key)
 
 
 #: Budget of (hull, value, facet) plane values per chunk of values in :class:`HullGroup`.
@@ -395,10 +637,19 @@ class HullGroup(RegionGroup):
         self.regions = tuple(regions)
         fast = [j for j, r in enumerate(self.regions) if r.dim == 3 and r.rank == 3]
         self._fast = np.array(fast, dtype=np.intp)
-        self._slow = [j for j, r in enumerate(self.regions) if not (r.dim == 3 and r.rank == 3)]
+        # single points dilated by a margin (a constant relation): a distance to the vertex mean
+        point = [j for j, r in enumerate(self.regions) if r.dim == 3 and r.rank == 0]
+        self._point = np.array(point, dtype=np.intp)
+        self._point_mu = np.array([self.regions[j]._mu for j in point]).reshape(len(point), 3)
+        self._point_mu_cm = np.ascontiguousarray(self._point_mu.T)
+        self._point_margin = np.array([self.regions[j].margin for j in point])
+        self._slow = [j for j in range(len(self.regions)) if j not in set(fast) | set(point)]
+        # slices where the kinds are runs (hull_order): views instead of gathers and scatters
+        self._fast_ix, self._point_ix = _run(self._fast), _run(self._point)
         fs = [self.regions[j]._facets for j in fast]
         mf = len(fs)
         self._mu = np.array([self.regions[j]._mu for j in fast]).reshape(mf, 3)
+        self._mu_cm = np.ascontiguousarray(self._mu.T)  # (3, mf)
         self._U = np.array([self.regions[j]._U for j in fast]).reshape(mf, 3, 3)
         self._margin = np.array([self.regions[j].margin for j in fast])
         self._count = [f.N.shape[0] for f in fs]
@@ -418,6 +669,11 @@ class HullGroup(RegionGroup):
         self._T = cat([f.T for f in fs], (3, 3))  # triangle vertices, rows j
         self._hull_of = np.repeat(np.arange(mf), self._count).astype(np.intp)
         self._offsets = np.concatenate([[0], np.cumsum(self._count)[:-1]]).astype(np.intp)
+        # The facets in world coordinates, n . U^T (v - mu) + b = (U n) . v + b - (U n) . mu:
+        # inclusion needs no principal-frame values unless a value is outside its hull.
+        Nw = np.einsum("sij,sj->si", self._U[self._hull_of], self._N)
+        self._Nwc = np.ascontiguousarray(Nw.T)
+        self._bw = self._bf - np.einsum("si,si->s", Nw, self._mu[self._hull_of])
         self._E = np.roll(self._T, -1, axis=1) - self._T  # edges v_{j+1} - v_j
         EE = np.einsum("sji,sji->sj", self._E, self._E)
         self._EE = np.where(EE > 0, EE, 1.0)
@@ -431,12 +687,30 @@ class HullGroup(RegionGroup):
     def _planes(self, A: NDArray[np.float64]) -> NDArray[np.float64]:
         """Facet violations ``(S, n)`` of principal-frame values ``A`` ``(mf, n, 3)``: row ``s``
         is a facet of hull ``_hull_of[s]`` (all hulls' facets, unpadded)."""
-        # Column by column: a (S, 3) row-wise einsum is several times slower than three
-        # repeats and multiply-adds of (S, n) arrays.
-        P = self._bf[:, None] + self._Nc[0][:, None] * np.repeat(A[:, :, 0], self._cnt, axis=0)
-        P += self._Nc[1][:, None] * np.repeat(A[:, :, 1], self._cnt, axis=0)
-        P += self._Nc[2][:, None] * np.repeat(A[:, :, 2], self._cnt, axis=0)
+        # Column by column: a (S, 3) row-wise einsum is several times slower than one repeat
+        # of the components (3, S, n) and multiply-adds of (S, n) arrays.
+        C = np.repeat(A.transpose(2, 0, 1), self._cnt, axis=1)
+        C *= self._Nc[:, :, None]
+        P = C[0] + self._bf[:, None]
+        P += C[1]
+        P += C[2]
         return P
+
+    def _world_planes(self, Vc: NDArray[np.float64], cm: bool) -> NDArray[np.float64]:
+        """:meth:`_planes` from world values ``(nc, mf, 3)`` (``(nc, 3, mf)`` if ``cm``) with
+        the world-frame facets (equal to ~1e-16)."""
+        C = np.repeat(Vc.transpose(1, 2, 0) if cm else Vc.transpose(2, 1, 0), self._cnt, axis=1)
+        C *= self._Nwc[:, :, None]
+        P = C[0] + self._bw[:, None]
+        P += C[1]
+        P += C[2]
+        return P
+
+    def _principal(self, Vc: NDArray[np.float64], cm: bool) -> NDArray[np.float64]:
+        """Principal-frame values ``(mf, nc, 3)`` of world values as in :meth:`_world_planes`."""
+        if cm:
+            return np.einsum("nim,mij->mnj", Vc - self._mu_cm, self._U)
+        return np.einsum("nmi,mij->mnj", Vc - self._mu, self._U)
 
     def _nearest(
         self, A: NDArray, planes: NDArray, sel: NDArray, worst: NDArray
@@ -516,11 +790,18 @@ class HullGroup(RegionGroup):
         off = np.where((kf == 0)[:, None], face, R[first, np.maximum(kf - 1, 0)])
         return hj[starts], ii[starts], np.sqrt(best), off
 
-    def _fast_eval(self, V: NDArray[np.float64], what: str, tol: float = 0.0) -> NDArray:
-        """``what`` in distance / contains / project for the fast hulls: ``(n, mf[, 3])``."""
+    def _fast_eval(
+        self, V: NDArray[np.float64], what: str, tol: float = 0.0, cm: bool = False
+    ) -> NDArray:
+        """``what`` in distance / contains / project for the fast hulls: ``(n, mf[, 3])``.
+
+        ``V`` holds the values of all hulls, ``(n, m, 3)``, or component-major ``(n, 3, m)``
+        when ``cm`` (not for ``project``).
+        """
         n, mf = V.shape[0], self._fast.size
+        Vf = V[:, :, self._fast_ix] if cm else V[:, self._fast_ix]
         if what == "project":
-            out = V[:, self._fast].copy()
+            out = Vf.copy()
         else:
             out = np.zeros((n, mf), dtype=bool if what == "contains" else np.float64)
         step = max(1, _HULL_CHUNK // max(1, self._N.shape[0]))
@@ -528,22 +809,31 @@ class HullGroup(RegionGroup):
         wide = self._margin + tol
         marg = wide[:, None]
         for i0 in range(0, n, step):
-            Vc = V[i0 : i0 + step, self._fast]
-            A = np.einsum("nmi,mij->mnj", Vc - self._mu, self._U)  # (mf, nc, 3)
-            planes = self._planes(A)  # (S, nc)
+            Vc = Vf[i0 : i0 + step]
+            if what == "contains":
+                planes = self._world_planes(Vc, cm)  # (S, nc)
+            else:
+                A = self._principal(Vc, cm)  # (mf, nc, 3)
+                planes = self._planes(A)
             worst = np.maximum.reduceat(planes, self._offsets, axis=0)  # (mf, nc)
+            # no exact part when every value is on or in its undilated hull (NaN: take it)
+            outside = not worst.max() <= 0
             if what == "contains":
                 ok = worst <= marg
-                sel = ok & (worst > 0) & (marg > 0)
+                if outside:
+                    sel = ok & (worst > 0) & (marg > 0)
+                    outside = bool(sel.any())
+                    if outside:
+                        A = self._principal(Vc, cm)
             else:
                 sel = worst > 0
-            if sel.any():
+            if outside:
                 jj, ii, d, off = self._nearest(A, planes, sel, worst)
             if what == "contains":
-                if sel.any():
+                if outside:
                     ok[jj, ii] = d <= wide[jj]
                 out[i0 : i0 + step] = ok.T
-            elif not sel.any():
+            elif not outside:
                 continue
             elif what == "distance":
                 out[i0 + ii, jj] = np.maximum(d - self._margin[jj], 0.0)
@@ -555,31 +845,61 @@ class HullGroup(RegionGroup):
                 out[i0 + ii, jj] = Vc[ii, jj] - f[:, None] * D
         return out
 
-    def _eval(self, V: NDArray[np.float64], what: str, tol: float = 0.0) -> NDArray:
+    def _point_eval(self, V: NDArray[np.float64], what: str, tol: float, cm: bool) -> NDArray:
+        """Distance / contains ``(n, mp)`` of the point hulls, as ConvexHull computes them:
+        ``d = |v - mu|``, inside if ``d <= margin``."""
+        if cm:
+            D = V[:, :, self._point_ix] - self._point_mu_cm
+            d = np.sqrt(np.einsum("nim,nim->nm", D, D))
+        else:
+            D = V[:, self._point_ix] - self._point_mu
+            d = np.sqrt(np.einsum("nmi,nmi->nm", D, D))
+        if what == "contains":
+            return d <= self._point_margin + tol
+        return np.maximum(d - self._point_margin, 0.0)
+
+    def _eval(self, V: NDArray[np.float64], what: str, tol: float = 0.0, cm: bool = False):
         V = np.asarray(V, dtype=np.float64)
-        n, m = V.shape[0], len(self.regions)
-        shape: tuple[int, ...] = (n, m, V.shape[2]) if what == "project" else (n, m)
+        n = V.shape[0]
+        m, k = len(self.regions), V.shape[1 if cm else 2]
+        shape: tuple[int, ...] = (n, m, k) if what == "project" else (n, m)
         out = np.empty(shape, dtype=bool if what == "contains" else np.float64)
-        slow = self._slow
-        if self._fast.size and n <= _HULL_VECTOR_MAX:
-            out[:, self._fast] = self._fast_eval(V, what, tol)
+        slow: Sequence[int] = self._slow
+        if n <= _HULL_VECTOR_MAX:
+            if self._fast.size:
+                out[:, self._fast_ix] = self._fast_eval(V, what, tol, cm)
+            if self._point.size:
+                if what == "project":
+                    slow = sorted([*slow, *self._point.tolist()])
+                else:
+                    out[:, self._point_ix] = self._point_eval(V, what, tol, cm)
         else:
             slow = range(m)
         for j in slow:
+            x = V[:, :, j] if cm else V[:, j]
             if what == "contains" and tol > 0.0:
-                out[:, j] = self.regions[j].distance(V[:, j]) <= tol
+                out[:, j] = self.regions[j].distance(x) <= tol
             else:
-                out[:, j] = getattr(self.regions[j], what)(V[:, j])
+                out[:, j] = getattr(self.regions[j], what)(x)
         return out
 
     def contains(self, V: NDArray[np.float64]) -> NDArray[np.bool_]:
         return self._eval(V, "contains")
 
+    def contains_cm(self, V: NDArray[np.float64]) -> NDArray[np.bool_]:
+        return self._eval(V, "contains", cm=True)
+
     def distance(self, V: NDArray[np.float64]) -> NDArray[np.float64]:
         return self._eval(V, "distance")
 
+    def distance_cm(self, V: NDArray[np.float64]) -> NDArray[np.float64]:
+        return self._eval(V, "distance", cm=True)
+
     def within(self, V: NDArray[np.float64], tol: float) -> NDArray[np.bool_]:
         return self._eval(V, "contains", max(float(tol), 0.0))
+
+    def within_cm(self, V: NDArray[np.float64], tol: float) -> NDArray[np.bool_]:
+        return self._eval(V, "contains", max(float(tol), 0.0), cm=True)
 
     def project(self, V: NDArray[np.float64]) -> NDArray[np.float64]:
         return self._eval(V, "project")

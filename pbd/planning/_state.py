@@ -11,9 +11,14 @@
   static pose of the frame relative to its instance;
 * ``world`` (the identity).
 
-Single configurations go through Pinocchio (about 10 µs for FK and all frames); batches larger
-than ``PIN_MAX_BATCH`` use the vectorised :meth:`~pbd.world.Kinematics.batch_fk`, which has a
-fixed per-call overhead of a few hundred microseconds (measured on the albert robot).
+Single configurations go through Pinocchio: the joint placements, then only the frames asked
+for (``framesForwardKinematics`` would place all 52 frames of albert, 138 of adero); batches
+larger than ``PIN_MAX_BATCH`` use the vectorised :meth:`~pbd.world.Kinematics.batch_fk`, which
+has a fixed per-call overhead of a few hundred microseconds (measured on the albert robot). The
+layout of each frame sequence (static poses, which rows are robot frames, their links and
+offsets) is kept, so a call costs the FK and a handful of numpy calls: 17 µs for the 11 frames
+of ``benchmarks/planning.py``'s ``check_170`` (8 on the hand) against 50 µs before (same
+process, 2 shared cores with a planning benchmark on the other; Pinocchio itself about 5 µs).
 
 :class:`RobotWorldState` implements :class:`~pbd.constraints.WorldState` over such a resolver and
 ``Q (n, dof)``: frame poses, joint values and time. Forces, contacts, collisions and grasp
@@ -39,6 +44,9 @@ PIN_MAX_BATCH = 32
 
 WORLD_FRAME = "world"
 
+#: Frame sequences whose pose layout :meth:`FrameResolver.poses` keeps.
+_MAX_PLANS = 4096
+
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 
@@ -60,6 +68,19 @@ class FrameSpec:
     kind: str
     robot_frame: str | None
     T: NDArray[np.float64]
+
+
+@dataclass(frozen=True, eq=False)
+class _PosePlan:
+    """Precomputed layout of :meth:`FrameResolver.poses` for one frame sequence."""
+
+    template: NDArray[np.float64]  # (F, 4, 4): static and world poses (robot rows unused)
+    cols: NDArray[np.intp]  # rows of the robot frames
+    prefix: bool  # whether they are the first rows
+    links: tuple[str, ...]  # distinct kinematics frames they follow
+    ids: tuple[int, ...]  # their Pinocchio frame ids
+    link_list: tuple[int, ...]  # (len(cols),) index into links
+    offsets: NDArray[np.float64]  # (len(cols), 4, 4) T_link_frame
 
 
 StaticSource = Mapping[str, ArrayLike] | FrameTree | Callable[[str], ArrayLike]
@@ -101,6 +122,7 @@ class FrameResolver:
         self.T_w_root = np.eye(4) if T_w_root is None else np.asarray(T_w_root, dtype=np.float64)
         self._robot_frames = set(kinematics.frame_names)
         self._specs: dict[str, FrameSpec] = {}
+        self._plans: dict[tuple[str, ...], _PosePlan] = {}
 
     def _static_pose(self, frame_id: str) -> NDArray[np.float64]:
         src = self._static
@@ -148,35 +170,62 @@ class FrameResolver:
         """Whether the frame moves with the robot configuration."""
         return self.spec(frame_id).kind == "robot"
 
+    def _plan(self, frames: Sequence[str]) -> _PosePlan:
+        """The cached :class:`_PosePlan` of a frame sequence."""
+        key = tuple(frames)
+        plan = self._plans.get(key)
+        if plan is None:
+            specs = [self.spec(f) for f in key]
+            template = np.empty((len(key), 4, 4))
+            for k, s in enumerate(specs):
+                template[k] = s.T if s.kind != "robot" else np.eye(4)
+            cols = [k for k, s in enumerate(specs) if s.kind == "robot"]
+            rf = [specs[k].robot_frame for k in cols]
+            links = list(dict.fromkeys(rf))
+            plan = _PosePlan(
+                template,
+                np.array(cols, dtype=np.intp),
+                cols == list(range(len(cols))),
+                tuple(links),  # type: ignore[arg-type]
+                tuple(self.kin.frame_id(f) for f in links),  # type: ignore[arg-type]
+                tuple(links.index(f) for f in rf),
+                np.stack([specs[k].T for k in cols]) if cols else np.zeros((0, 4, 4)),
+            )
+            if len(self._plans) >= _MAX_PLANS:  # callers asking for ever new frame lists
+                self._plans.clear()
+            self._plans[key] = plan
+        return plan
+
     def poses(self, frames: Sequence[str], Q: ArrayLike) -> NDArray[np.float64]:
         """World poses ``(n, F, 4, 4)`` of ``frames`` for configurations ``Q`` ``(n, dof)``."""
         Q = np.asarray(Q, dtype=np.float64)
         if Q.ndim != 2 or Q.shape[1] != self.kin.dof:
             raise ValueError(f"configurations must have shape (n, {self.kin.dof}), got {Q.shape}")
-        specs = [self.spec(f) for f in frames]
+        plan = self._plan(frames)
         n = Q.shape[0]
-        out = np.empty((n, len(frames), 4, 4))
-        robot_cols = [k for k, s in enumerate(specs) if s.kind == "robot"]
-        for k, s in enumerate(specs):
-            if s.kind != "robot":
-                out[:, k] = s.T
-        if not robot_cols:
+        out = np.empty((n, *plan.template.shape))
+        out[:] = plan.template
+        k = plan.cols.size
+        if not k:
             return out
-        rf = [specs[k].robot_frame for k in robot_cols]
-        offs = np.stack([specs[k].T for k in robot_cols])
         if n <= PIN_MAX_BATCH:
+            # Joint placements, then only the frames needed (framesForwardKinematics would
+            # place every frame of the model); the same products, so the same poses.
             m, data = self.kin.model, self.kin.data
-            ids = [self.kin.frame_id(f) for f in rf]
+            fk, place = pin.forwardKinematics, pin.updateFramePlacement
+            L = np.empty((n, k, 4, 4))
             for i in range(n):
-                pin.framesForwardKinematics(m, data, Q[i])
-                for c, fid in zip(robot_cols, ids, strict=True):
-                    out[i, c] = data.oMf[fid].homogeneous
+                fk(m, data, Q[i])
+                T = [place(m, data, fid).homogeneous for fid in plan.ids]
+                L[i] = [T[j] for j in plan.link_list]
         else:
-            uniq = list(dict.fromkeys(rf))
-            T = self.kin.batch_fk(Q, uniq)
-            for c, f in zip(robot_cols, rf, strict=True):
-                out[:, c] = T[f]
-        out[:, robot_cols] = self.T_w_root @ out[:, robot_cols] @ offs
+            T = self.kin.batch_fk(Q, list(plan.links))
+            L = np.stack([T[plan.links[j]] for j in plan.link_list], axis=1)
+        L = self.T_w_root @ L
+        if plan.prefix:  # robot frames first (as CompiledConstraints orders them): no scatter
+            np.matmul(L, plan.offsets, out=out[:, :k])
+        else:
+            out[:, plan.cols] = L @ plan.offsets
         return out
 
     def jacobians(

@@ -142,9 +142,57 @@ def test_an_arm_whose_constraints_hold_keeps_its_configuration():
     assert cc.satisfied(gs.goals, 1e-4).all()
     left = np.array(robot.arms["left"])
     right = np.array(robot.arms["right"])
-    # The held arm moves by projection only (it starts obeying its constraint): stays close.
-    assert np.abs(gs.goals[:, left] - robot.home[left]).max() < 0.05
+    # Projection moves the other arm only: the held one stays where it was.
+    assert np.array_equal(gs.goals[:, left], np.repeat(robot.home[left][None], 3, axis=0))
     assert np.abs(gs.goals[:, right] - robot.home[right]).max() > 0.1
+
+
+def _relative(robot, first, second, offset):
+    """A 2 cm box for ``first`` relative to ``second`` (world axes), ``offset`` m from home."""
+    P = FrameResolver(robot.kinematics(), {}).poses([first, second], robot.home[None])[0]
+    d = P[0, :3, 3] - P[1, :3, 3] + np.asarray(offset)
+    return PositionConstraint(
+        id=f"{first}.{second}",
+        frames=(first, second, "world"),
+        region=Box(d, [0, 0, 0], [-0.02] * 3, [0.02] * 3),
+    )
+
+
+def test_a_violated_constraint_between_the_hands_is_left_to_the_arm_that_moves_anyway():
+    from pbd.world import load_robot
+
+    robot = load_robot("adero")
+    p_left = FrameResolver(robot.kinematics(), {}).poses(["left/tcp"], robot.home[None])[0, 0]
+    box = Box(p_left[:3, 3], [0, 0, 0], [-0.02] * 3, [0.02] * 3)
+    _, resolver, cc, _ = _two_arm_node(box)
+    # The right TCP's ring is violated at home (the right arm moves); the left TCP relative to
+    # the right one is violated too (pour-in: the cup in the left hand relative to the bottle
+    # in the right): moving the right arm can fix it, so the left arm is still held.
+    rel = _relative(robot, "left/tcp", "right/tcp", [0.0, 0.0, 0.1])
+    node = CompiledConstraints(ConstraintSet((*cc.constraints, rel)), resolver, robot.joint_names)
+    sampler = GoalSampler(
+        node,
+        [],
+        robot.kinematics(),
+        ("left", "right"),
+        ("left/tcp", "right/tcp"),
+        robot.lower,
+        robot.upper,
+    )
+    assert node.violations(robot.home[None], 1e-4)[0].tolist() == [True, False, True]
+    assert sampler._held_chains(robot.home) == frozenset({0})
+    # Alone, the constraint between the hands moves its first frame's arm (the right is held).
+    only = CompiledConstraints(ConstraintSet((rel,)), resolver, robot.joint_names)
+    sampler = GoalSampler(
+        only,
+        [],
+        robot.kinematics(),
+        ("left", "right"),
+        ("left/tcp", "right/tcp"),
+        robot.lower,
+        robot.upper,
+    )
+    assert sampler._held_chains(robot.home) == frozenset({1})
 
 
 def test_no_arm_is_held_when_its_constraint_is_violated():
@@ -195,3 +243,52 @@ def test_sampling_stops_with_enough_goals_after_half_the_budget(albert):
     # Not at max_goals, not at the time limit: at half of it with at least two goals.
     assert gs.reason == "ok" and 2 <= gs.goals.shape[0] < 10_000
     assert node.satisfied(gs.goals, 1e-4).all()
+
+
+def test_an_arm_a_little_outside_its_region_is_nudged_by_projection():
+    from pbd.world import load_robot
+
+    robot = load_robot("adero")
+    p_left = FrameResolver(robot.kinematics(), {}).poses(["left/tcp"], robot.home[None])[0, 0]
+    # 5 mm outside a 2 cm box: the left arm must move, but only a little (pour-in n5: the cup
+    # in the left hand 0.3° outside its learned orientation region).
+    box = Box(p_left[:3, 3] + [0.025, 0.0, 0.0], [0, 0, 0], [-0.02] * 3, [0.02] * 3)
+    robot, _, cc, sampler = _two_arm_node(box)
+    assert sampler._chain_roles(robot.home) == (frozenset(), frozenset({0}))
+    gs = sampler.sample(robot.home, rng=3, max_goals=4, time_limit=20.0)
+    assert gs.goals.shape[0] == 4
+    assert cc.satisfied(gs.goals, 1e-4).all()
+    left = np.array(robot.arms["left"])
+    # Attempts that leave the left arm to projection end next to the start.
+    moved = np.abs(gs.goals[:, left] - robot.home[left]).max(axis=1)
+    assert moved.min() < 0.05
+    # Farther out than ``nudge``: sampled like any moving arm.
+    far = Box(p_left[:3, 3] + [0.05, 0.0, 0.0], [0, 0, 0], [-0.02] * 3, [0.02] * 3)
+    assert _two_arm_node(far)[3]._chain_roles(robot.home) == (frozenset(), frozenset())
+
+
+def test_the_first_attempt_projects_the_seed(albert):
+    robot, kin, resolver, _ = _grasp_node(albert)
+    p = resolver.poses(["right/tcp"], robot.home[None])[0, 0, :3, 3]
+    # 1 cm outside a box at the TCP: the seed's projection is a goal next to it.
+    node = CompiledConstraints(
+        ConstraintSet((_world_box(p + [0.03, 0.0, 0.0], 0.02),)), resolver, robot.joint_names
+    )
+    for project_seed in (True, False):
+        sampler = GoalSampler(
+            node,
+            [],
+            kin,
+            "right",
+            "right/tcp",
+            robot.lower,
+            robot.upper,
+            project_seed=project_seed,
+        )
+        gs = sampler.sample(robot.home, rng=0, max_goals=1, time_limit=10.0)
+        assert gs.goals.shape[0] == 1 and node.satisfied(gs.goals, 1e-4).all()
+        step = np.abs(gs.goals[0] - robot.home).max()
+        if project_seed:
+            assert step < 0.05
+        else:
+            assert step > 0.05  # a region sample: anywhere in the 4 cm box

@@ -149,6 +149,70 @@ def test_two_arms_reach_their_regions_in_one_node():
     np.testing.assert_allclose(res.path[:, hands], robot.home[hands][None].repeat(len(res.path), 0))
 
 
+def test_an_arm_that_keeps_its_joints_in_all_goals_stays_out_of_the_segment(monkeypatch):
+    # The left TCP's box holds at the start, so goal sampling holds the left arm; with
+    # hold_still the segment plans the right arm's joints only and the left keeps its joints
+    # along the whole path (pour-in: the hand holding the cup while the other pours).
+    import pbd.planning._graph as graph_mod
+    from pbd.world import load_robot
+
+    robot = load_robot("adero")
+    resolver = FrameResolver(robot.kinematics())
+    p_left = resolver.poses(["left/tcp"], robot.home[None])[0, 0, :3, 3]
+    node = Node(
+        "right_moves",
+        (1.0, 2.0),
+        (
+            PositionConstraint(
+                id="left.pos",
+                frames=("left/tcp", "world", "world"),
+                region=Box(p_left, [0, 0, 0], [-0.02] * 3, [0.02] * 3),
+            ),
+            PositionConstraint(
+                id="right.pos",
+                frames=("right/tcp", "world", "world"),
+                region=Box([0.6, -0.35, 1.05], [0, 0, 0], [-0.03] * 3, [0.03] * 3),
+            ),
+        ),
+    )
+    g = StrategyGraph(
+        "one_arm", (Node("start", (0.0, 0.0)), node), (Arc("start", "right_moves", (0.5, 2.0)),)
+    )
+    joints = []
+    original = graph_mod.GraphPlanner._segment
+
+    def spy(self, arc, q0, goals, *a, **kw):
+        joints.append(kw.get("joints", a[-1] if a else None))
+        return original(self, arc, q0, goals, *a, **kw)
+
+    monkeypatch.setattr(graph_mod.GraphPlanner, "_segment", spy)
+    left, right = list(robot.arms["left"]), list(robot.arms["right"])
+    for hold in (True, False):
+        joints.clear()
+        planner = GraphPlanner(
+            resolver,
+            robot.joint_names,
+            ("left", "right"),
+            ("left/tcp", "right/tcp"),
+            robot.lower,
+            robot.upper,
+            max_goals=3,
+            goal_time=2.0,
+            time_limit=20.0,
+            hold_still=hold,
+        )
+        res = planner.plan(g, robot.home, rng=1)
+        assert res.success, res.reason
+        planned = set(np.asarray(joints[-1]).tolist())
+        assert set(right) <= planned
+        assert planned.isdisjoint(left) == hold
+        assert np.array_equal(res.path[-1, left], robot.home[left])
+        if hold:
+            assert np.array_equal(
+                res.path[:, left], np.repeat(robot.home[left][None], len(res.path), 0)
+            )
+
+
 def test_first_arc_constraints_violated_at_the_start_are_relaxed(albert):
     robot, resolver, planner = _planner(albert)
     g = _graph()

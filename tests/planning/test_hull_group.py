@@ -166,3 +166,33 @@ def test_compiled_violations_with_tolerance_match_distances(albert, scene_resolv
         np.testing.assert_array_equal(cc.violations(Q, tol), cc.distances(Q) > tol)
         for q in Q[:10]:  # one configuration at a time: the planner's (vectorised) case
             np.testing.assert_array_equal(cc.violations(q[None], tol), cc.distances(q[None]) > tol)
+
+
+def test_point_hulls_and_component_major_forms(setup, vectorised):
+    """Single-point hulls (rank 0: a relation held constant while demonstrated) are evaluated
+    with the full-rank ones in one call; the component-major forms used by CompiledConstraints
+    give the public methods' results."""
+    hulls, _ = setup
+    rng = np.random.default_rng(17)
+    points = [ConvexHull(np.tile(rng.normal(size=3) * 0.2, (5, 1)), m) for m in (0.01, 0.03)]
+    assert {h.rank for h in points} == {0}
+    mixed = [hulls[0], points[0], hulls[1], hulls[4], points[1]]
+    g = HullGroup(mixed)
+    assert g._point.tolist() == [1, 4] and g._slow == [3]
+    V = _values(rng, mixed, 40)
+    V[:, 1] = points[0]._mu + rng.normal(size=(V.shape[0], 3)) * 0.01  # around the points too
+    V[:, 4] = points[1]._mu + rng.normal(size=(V.shape[0], 3)) * 0.03
+    for n in (1, 5, V.shape[0]):
+        W = V[:n]
+        Wc = np.ascontiguousarray(W.transpose(0, 2, 1))
+        D, C = g.distance(W), g.contains(W)
+        np.testing.assert_array_equal(g.contains_cm(Wc), C)
+        np.testing.assert_allclose(g.distance_cm(Wc), D, rtol=0, atol=1e-12)
+        for tol in (0.0, 0.005):
+            np.testing.assert_array_equal(g.within_cm(Wc, tol), g.within(W, tol))
+        for j, h in enumerate(mixed):
+            np.testing.assert_allclose(D[:, j], h.distance(W[:, j]), rtol=0, atol=1e-9)
+            np.testing.assert_array_equal(C[:, j], h.contains(W[:, j]))
+            np.testing.assert_array_equal(g.within(W, 0.005)[:, j], h.distance(W[:, j]) <= 0.005)
+    C = g.contains(V)
+    assert C[:, 1].any() and (~C[:, 1]).any() and C[:, 4].any() and (~C[:, 4]).any()
