@@ -28,9 +28,9 @@ random configurations): checking one configuration against 170 constraints among
 :meth:`~pbd.constraints.ConstraintSet.satisfied` on a :class:`RobotWorldState`. The largest
 geometric arc set of the pour-in preliminary model (n4 -> n5, 58 constraints: 51 convex hulls,
 4 sphere and 3 cone sectors) takes 145 µs for ``satisfied`` (299 before) with the objects at
-rest as ``benchmarks/planning.py`` checks it (no frame of that set moves with the robot) and
-185 µs (377 before) with the bottle held by the right palm, so that FK and changing values
-count; ``distances`` 354 and 1105 µs. ``benchmarks/check_breakdown.py`` splits a check into
+rest (no frame of that set moves with the robot) and 185 µs (377 before) with the bottle held
+by the right palm, so that FK and changing values count (``benchmarks/planning.py`` holds the
+cup in the left palm too: 188 µs); ``distances`` 354 and 1105 µs. ``benchmarks/check_breakdown.py`` splits a check into
 its stages (check_170: FK 33, values 74, inclusion 57 µs; pour-in at rest: FK 7, values 46,
 sectors 34, hulls 57 µs, measured interleaved, hence above the figures of a call alone).
 
