@@ -30,9 +30,10 @@ geometric arc set of the pour-in preliminary model (n4 -> n5, 58 constraints: 51
 4 sphere and 3 cone sectors) takes 145 µs for ``satisfied`` (299 before) with the objects at
 rest (no frame of that set moves with the robot) and 185 µs (377 before) with the bottle held
 by the right palm, so that FK and changing values count (``benchmarks/planning.py`` holds the
-cup in the left palm too: 188 µs); ``distances`` 354 and 1105 µs. ``benchmarks/check_breakdown.py`` splits a check into
-its stages (check_170: FK 33, values 74, inclusion 57 µs; pour-in at rest: FK 7, values 46,
-sectors 34, hulls 57 µs, measured interleaved, hence above the figures of a call alone).
+cup in the left palm too: 188 µs); ``distances`` 354 and 1105 µs.
+``benchmarks/check_breakdown.py`` splits a check into its stages (check_170: FK 33, values 74,
+inclusion 57 µs; pour-in at rest: FK 7, values 46, sectors 34, hulls 57 µs, measured
+interleaved, hence above the figures of a call alone).
 
 Configuration constraints read ``Q`` directly. Other constraint types (force, moment, contact,
 collision, grasp quality) are evaluated through ``state_factory`` (a callable building a
