@@ -82,6 +82,7 @@ RUN_FIELDS = (
     "failed_node",
     "planning_time_s",
     "collisions",
+    "first_collision",
     "violated",
     "replay",
     "replay_violated",
@@ -132,6 +133,7 @@ def run_task(
     do_replay: bool = False,
     min_goals_after: float | None = None,
     segment_time: float | None = None,
+    steer: bool = True,
 ) -> tuple[list[dict], dict[str, list[int]]] | None:
     """Runs of one task's model over ``seeds``; None when the model or task file is missing.
 
@@ -165,6 +167,7 @@ def run_task(
             "scenes": scenes,
             "seed": seed,
             "collisions": "",
+            "first_collision": "",
             "violated": "",
             "replay": "",
             "replay_violated": "",
@@ -179,6 +182,8 @@ def run_task(
                 kw["min_goals_after"] = min_goals_after
             if segment_time is not None:
                 kw["segment_time"] = segment_time
+            if not steer:
+                kw["steer"] = False
             sp = plan_in_scene(
                 graph, sc, robot, seed=int(seed), time_limit=time_limit, backend=backend, **kw
             )
@@ -191,6 +196,7 @@ def run_task(
             if res.success and check:
                 windows, builder, doc = path_check(sp, robot, sc)
                 row["collisions"] = doc["collisions"]
+                row["first_collision"] = " ".join(map(str, doc["first_collision"] or ()))
                 row["violated"] = " ".join(doc["violated"])
                 if not (doc["ok"] and not doc["collisions"]):
                     ok, reason = False, "path_check"
@@ -286,6 +292,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument(
         "--segment-time", type=float, help="time per segment attempt, s (default: the stage's)"
     )
+    ap.add_argument("--no-steer", action="store_true", help="straight tries in joint space only")
     ap.add_argument("--models", type=Path, default=Path("models"))
     ap.add_argument("--out", type=Path, default=Path("benchmarks/out/planning_learned.csv"))
     ap.add_argument(
@@ -310,6 +317,7 @@ def main(argv: list[str] | None = None) -> int:
             do_replay=args.replay,
             min_goals_after=args.min_goals_after,
             segment_time=args.segment_time,
+            steer=not args.no_steer,
         )
         if out is None:
             continue

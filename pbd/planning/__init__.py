@@ -80,6 +80,7 @@ from pbd.planning._robot_plan import (
     timed_path,
 )
 from pbd.planning._state import PIN_MAX_BATCH, FrameResolver, FrameSpec, RobotWorldState
+from pbd.planning._steer import task_space_steer
 
 __all__ = [
     "ContactProjection",
@@ -141,4 +142,5 @@ __all__ = [
     "project_rgd",
     "solve_ompl",
     "task_space_resolution",
+    "task_space_steer",
 ]

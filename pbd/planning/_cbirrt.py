@@ -151,7 +151,8 @@ class CBiRRT:
     connect_first : int
         Before the random search, Extend the start tree straight towards each of the first
         ``connect_first`` goals, all the way (not cut at ``max_extend_steps``; 0: Algorithm 9
-        as published).
+        as published); with a problem ``steer``, first through its waypoints to the goal,
+        then along the joint-space line.
     """
 
     def __init__(
@@ -255,6 +256,19 @@ class CBiRRT:
             i = tree.add(qn, i, pay)
         return i, bool(np.linalg.norm(target - tree.Q[i]) <= tol)
 
+    def _follow(self, tree: Tree, waypoints: NDArray[np.float64], max_steps: int) -> int | None:
+        """Extend from the root through ``waypoints`` ``(k, d)`` (the last is the target);
+        the node that reached the last one, or None when Extend stops short of one (more
+        than ε away from it) or reaches the last one not exactly."""
+        i = 0
+        for k, w in enumerate(waypoints):
+            i, reached = self.extend(tree, i, w, max_steps=max_steps)
+            if k == len(waypoints) - 1:
+                return i if reached else None
+            if not reached and np.linalg.norm(w - tree.Q[i]) > self.epsilon:
+                return None
+        return None
+
     # ------------------------------------------------------------------ planning
 
     @with_single_blas_thread
@@ -331,6 +345,13 @@ class CBiRRT:
         for r in range(min(self.connect_first, tb.n)):
             if time.perf_counter() - t0 >= time_limit:
                 break
+            if p.steer is not None:
+                # Along the problem's waypoints first (e.g. the hand straight in task space).
+                ia = self._follow(ta, p.steer(p.start, tb.Q[r]), 2 * steps)
+                if ia is not None:
+                    out = finish(ta, ia, tb, r)
+                    if out is not None:
+                        return out
             ia, reached = self.extend(ta, 0, tb.Q[r], max_steps=2 * steps)
             if reached:
                 out = finish(ta, ia, tb, r)

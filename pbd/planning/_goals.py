@@ -205,7 +205,9 @@ class GoalSampler:
         (:meth:`_chain_roles`).
     project_seed : bool
         The first attempt projects the seed itself (no region sample, no IK): when the
-        projection converges, the goal nearest to the start.
+        projection converges, the goal nearest to the start. Off by default: it made no
+        difference on pour-in (17 of 20 either way) and bottle-in-crate planned 3 of 12 with
+        it, 6 of 12 without (time-outs at the carry and the descent).
     """
 
     def __init__(
@@ -229,7 +231,7 @@ class GoalSampler:
         escape_iter: int = 0,
         seed_spread: float = 0.3,
         nudge: float = 0.01,
-        project_seed: bool = True,
+        project_seed: bool = False,
     ):
         self.node = node
         self.arcs = tuple(arcs)

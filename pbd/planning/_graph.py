@@ -71,6 +71,7 @@ from pbd.planning._goals import ConstraintStats, GoalSampler, GoalSet
 from pbd.planning._ompl import solve_ompl
 from pbd.planning._problem import ConstrainedProblem, task_space_resolution
 from pbd.planning._state import FrameResolver
+from pbd.planning._steer import task_space_steer
 from pbd.spatial import invert_transform
 
 
@@ -183,6 +184,9 @@ class GraphPlanner:
         constraints hold at the start, :meth:`GoalSampler.sample`) keeps them along the
         path. Bimanual pour-in: the hand holding the cup on the table stays still while the
         other pours, and the pour's segments search 7 instead of 14 joints.
+    steer : bool
+        CBiRRT's straight tries first follow the moving arms' tips along straight lines in
+        task space (:func:`~pbd.planning.task_space_steer`), then the joint-space line.
     time_limit : float
         Overall limit, s (thesis: 30 s).
     max_segment_attempts : int
@@ -247,6 +251,7 @@ class GraphPlanner:
         min_goals_after: float = 0.5,
         nearest_goals_first: bool = True,
         hold_still: bool = True,
+        steer: bool = True,
     ):
         if backend not in ("cbirrt", "ompl"):
             raise ValueError(f"backend must be 'cbirrt' or 'ompl', got {backend!r}")
@@ -285,6 +290,7 @@ class GraphPlanner:
         self.min_goals_after = float(min_goals_after)
         self.nearest_goals_first = bool(nearest_goals_first)
         self.hold_still = bool(hold_still)
+        self.steer = bool(steer)
 
     def _compile(
         self, constraints: Sequence, resolver: FrameResolver | None = None, skip=frozenset()
@@ -362,6 +368,17 @@ class GraphPlanner:
                 True, q0[idx][None], 0.0, "solved", "none", goal_index=int(same[0])
             )
         free = collision_free or (lambda q: True)
+        steer = None
+        if self.steer:
+            kin = self.resolver.kin
+            moved = set(idx.tolist())
+            tips = [
+                t
+                for c, t in zip(self.chains, self.tips, strict=True)
+                if moved >= set(kin.chains[c])
+            ]
+            if tips:
+                steer = task_space_steer(arc.resolver, tips, idx, self.lower, self.upper)
         problem = ConstrainedProblem.from_constraints(
             arc,
             self.lower,
@@ -375,6 +392,7 @@ class GraphPlanner:
             q_fixed=q0,
             rng=rng,
             name="segment",
+            steer=steer,
         )
         if self.backend == "ompl" and problem.codim > 0:
             return solve_ompl(problem, time_limit, seed=int(rng.integers(2**31)))

@@ -77,6 +77,9 @@ class ConstrainedProblem:
         A cheaper projection for random samples that only serve as Extend targets (default:
         ``project``): a sample far from the manifold whose Newton projection fails is used
         unprojected, so a long random descent on it is wasted.
+    steer : callable ``(xa, xb) -> (k, d)``, optional
+        Waypoints from ``xa`` to ``xb`` (ending with ``xb``) for the planner's straight tries
+        to follow instead of the joint-space line, e.g. :func:`~pbd.planning.task_space_steer`.
     """
 
     lower: Vector
@@ -95,6 +98,7 @@ class ConstrainedProblem:
     full: Callable[[Vector], Vector] | None = None
     reseed: Callable[[int], None] | None = None
     project_sample: Callable[[Vector], ProjectionResult] | None = None
+    steer: Callable[[Vector, Vector], NDArray[np.float64]] | None = None
     _defaults: dict = field(default_factory=dict, repr=False)
 
     def __post_init__(self) -> None:
@@ -192,6 +196,7 @@ class ConstrainedProblem:
         q_fixed: ArrayLike | None = None,
         resolution: float = 0.05,
         name: str = "constraints",
+        steer: Callable[[Vector, Vector], NDArray[np.float64]] | None = None,
     ) -> ConstrainedProblem:
         """A problem whose residual is the stacked ``v - P_R(v)`` of the gradient constraints.
 
@@ -210,6 +215,8 @@ class ConstrainedProblem:
         collision_free, too_far : callables on full configurations ``(dof,)``.
         resolution : float
             Joint-space resolution (rad): the default ``too_far`` and OMPL's geodesic step.
+        steer : callable ``(qa, qb) -> (k, dof)``, optional
+            Waypoints between full configurations (:func:`~pbd.planning.task_space_steer`).
         """
         lower = np.asarray(lower, dtype=np.float64)
         upper = np.asarray(upper, dtype=np.float64)
@@ -267,6 +274,7 @@ class ConstrainedProblem:
             quick.rng = np.random.default_rng(seed + 1)
 
         far = None if too_far is None else (lambda a, b: bool(too_far(full(a), full(b))))
+        way = None if steer is None else (lambda a, b: steer(full(a), full(b))[:, idx])
         return cls(
             lower=lower[idx],
             upper=upper[idx],
@@ -284,6 +292,7 @@ class ConstrainedProblem:
             full=full,
             reseed=reseed,
             project_sample=project_sample,
+            steer=way,
         )
 
 

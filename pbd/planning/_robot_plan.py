@@ -113,7 +113,10 @@ class SceneCollision:
         plan: without a clearance 4 of 24 learned bottle-in-crate plans caught the bottle on a
         pocket rim (13 mm clearance each side) in the replay, with 3 mm none did, but the
         descents into the pocket timed out twice as often (planned 10 of 24 instead of 16; 1.5
-        mm: no better). Default 0 (off) until the descent sampling copes.
+        mm: no better). Default 1 mm: with the task-space straight tries (``GraphPlanner``
+        ``steer``) descents ran along a pocket wall 0.2 mm off it, and the plan's samples
+        between two path points went 0.45 mm into the wall (a path-check collision, 2 of 24
+        runs); with 1 mm none did, and 7 of 12 runs succeeded (6 of 12 without).
     """
 
     #: Overlap left after the support lift that still counts as resolved (touching; fcl's
@@ -129,7 +132,7 @@ class SceneCollision:
         support_margin: float = 0.005,
         contact_depth: float = 0.005,
         clearance: float = 0.002,
-        carry_clearance: float = 0.0,
+        carry_clearance: float = 0.001,
     ):
         self.robot = robot
         self.contact_depth = float(contact_depth)
@@ -650,6 +653,7 @@ def plan_in_scene(
     min_goals: int | None = 4,
     held_gap: float | None = None,
     min_goals_after: float = 0.5,
+    steer: bool = True,
 ) -> ScenePlan:
     """Plan ``graph`` for ``robot`` in ``scene`` (module docstring); failures are results.
 
@@ -678,6 +682,8 @@ def plan_in_scene(
         connected to the first goal it tried.
     min_goals_after : float
         The fraction of ``goal_time`` after which ``min_goals`` goals suffice.
+    steer : bool
+        Straight tries along straight tip lines first (:class:`GraphPlanner` ``steer``).
     held_gap : float, optional
         Keep carried objects this far (m) off what they stood on at the start
         (:class:`HeldClearance`); None (default) lets them touch it, as
@@ -734,6 +740,7 @@ def plan_in_scene(
         tol=tol,
         min_goals=min_goals,
         settle=settler,
+        steer=steer,
     )
     res = planner.plan(mapping.graph, q_start, rng=seed)
     paths = [sg.path for sg in res.segments] or [q_start[None]]
