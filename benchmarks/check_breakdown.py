@@ -5,11 +5,12 @@ Usage: ``python benchmarks/check_breakdown.py [--reps 500] [--out <csv>]`` (defa
 
 Problems: ``check_170`` (170 random position / orientation / direction constraints among the
 albert example frames, :func:`pbd.planning.random_constraint_set`, as ``benchmarks/planning.py``)
-and the largest arc set of the pour-in preliminary model on adero (the geometric constraints
-``benchmarks/planning.py`` compiles) twice: ``pour_in_rest`` with the objects at rest, as
-``benchmarks/planning.py`` checks it (every frame of that arc is a scene frame, so no FK), and
-``pour_in_held`` with the bottle attached to the right palm (the arc's bottle constraints then
-move with the robot, as when the planner extends that arc). Skipped when the model is missing.
+and the largest arc set of the pour-in preliminary model on adero
+(``benchmarks/planning.py``'s ``largest_arc_set``) twice: ``pour_in_rest`` with the objects at
+rest (every frame of that arc is a scene frame, so no FK), and ``pour_in_held`` with the bottle
+attached to the right palm (the arc's bottle constraints then move with the robot, as when the
+planner extends that arc; ``benchmarks/planning.py`` also holds the cup in the left palm).
+Skipped when the model is missing.
 
 Stages, per configuration (one ``q[None]`` at a time, as the planner checks; the stages are
 interleaved per configuration so that the machine load affects them alike): ``poses``
@@ -30,23 +31,19 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _csvout import write_csv  # noqa: E402
+from planning import largest_arc_set  # noqa: E402
 
 from pbd.constraints import (  # noqa: E402
-    ConfigurationConstraint,
     ConstraintSet,
-    DirectionConstraint,
-    OrientationConstraint,
-    PositionConstraint,
 )
 from pbd.planning import (  # noqa: E402
     CompiledConstraints,
     FrameResolver,
     example_resolver,
-    map_to_robot,
     random_constraint_set,
 )
 from pbd.spatial import transform_from_pose  # noqa: E402
-from pbd.world import load_robot, load_scene, scene_path  # noqa: E402
+from pbd.world import load_robot  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 FIELDS = ["problem", "constraints", "frames", "stage", "median_us", "p90_us", "reps"]
@@ -60,30 +57,10 @@ def _problems(reps: int, seed: int):
     cc = CompiledConstraints(cs, example_resolver(robot.kinematics()), robot.joint_names)
     yield "check_170", cc, rng.uniform(robot.lower, robot.upper, size=(reps, robot.dof))
 
-    from pbd.graph import load_graph
-    from pbd.tasks import load_task
-
-    model = ROOT / "models/pour_in/preliminary.yaml"
-    if not model.exists():
-        print(f"no {model}: pour_in skipped", file=sys.stderr)
+    found = largest_arc_set("pour_in", root=ROOT)
+    if found is None:
         return
-    spec = load_task(ROOT / "workflows/tasks/pour_in.yaml")
-    robot = load_robot(spec.robot)
-    graph = map_to_robot(load_graph(model), robot).graph
-    scene = load_scene(scene_path(spec.scene_of("initial")))
-    kinds = (
-        PositionConstraint,
-        OrientationConstraint,
-        DirectionConstraint,
-        ConfigurationConstraint,
-    )
-
-    def usable(c) -> bool:  # noqa: ANN001
-        frames = getattr(c, "frames", ())
-        return c.active and isinstance(c, kinds) and not any(f.startswith("start@") for f in frames)
-
-    arcs = [(a.id, [c for c in a.constraints if usable(c)]) for a in graph.arcs]
-    _, cs = max(arcs, key=lambda x: len(x[1]))
+    robot, scene, _, cs = found
     kin, tree, T = robot.kinematics(), scene.frame_tree(), scene.robot.T_world_base
     held = {"bottle": ("right/palm", transform_from_pose([0.0, 0.05, -0.04, 0, 0, 0]))}
     Q = np.random.default_rng(seed).uniform(robot.lower, robot.upper, size=(reps, robot.dof))

@@ -254,19 +254,16 @@ def _time_check(
     }
 
 
-def bench_model_check(
-    task: str = "pour_in", reps: int = 500, seed: int = 0, model: Path | None = None
-) -> list[dict]:
-    """Median µs to check one configuration against the largest arc set of a learned model.
+def largest_arc_set(task: str = "pour_in", model: Path | None = None, root: Path = Path()):
+    """``(robot, scene, arc id, constraints)`` of a learned model's largest geometric arc set,
+    or None when the model is missing.
 
-    The model ``model`` (default ``models/<task>/preliminary.yaml``) is mapped to the task's robot
-    (:func:`pbd.planning.map_to_robot`) and its largest arc's active geometric constraints
-    (position, orientation, direction, configuration; constraints on start frames, which exist
-    only once their node is reached, and force/contact/grasp-quality constraints, which need a
-    simulator state, are left out) are compiled against the task scene's frames
-    with the cup attached to the left palm and the bottle to the right (as while pouring), so
-    FK of every robot and held-object frame is included. Returns no rows when the model is
-    missing.
+    The model ``model`` (default ``<root>/models/<task>/preliminary.yaml``, ``root`` the
+    repository) is mapped to the task's robot (:func:`pbd.planning.map_to_robot`); of each
+    arc, the active position, orientation, direction and configuration constraints are kept
+    (constraints on start frames, which exist only once their node is reached, and
+    force/contact/grasp-quality constraints, which need a simulator state, are left out).
+    ``scene`` is the task's initial scene.
     """
     from pbd.constraints import (
         ConfigurationConstraint,
@@ -275,30 +272,17 @@ def bench_model_check(
         PositionConstraint,
     )
     from pbd.graph import load_graph
-    from pbd.planning import FrameResolver, map_to_robot
-    from pbd.spatial import transform_from_pose
+    from pbd.planning import map_to_robot
     from pbd.tasks import load_task
 
-    model = Path(model) if model is not None else Path("models") / task / "preliminary.yaml"
+    model = Path(model) if model is not None else root / "models" / task / "preliminary.yaml"
     if not model.exists():
         print(f"check_{task}: no {model}, skipped", file=sys.stderr)
-        return []
-    spec = load_task(Path("workflows/tasks") / f"{task}.yaml")
+        return None
+    spec = load_task(root / "workflows/tasks" / f"{task}.yaml")
     robot = load_robot(spec.robot)
     mapping = map_to_robot(load_graph(model), robot)
     scene = load_scene(scene_path(spec.scene_of("initial")))
-    # As the planner sees the arc n4 -> n5: the cup held in the left hand, the bottle in the
-    # right (their frames then move with the robot, so FK counts).
-    held = {
-        "bottle": ("right/palm", transform_from_pose([0.0, 0.05, -0.04, 0, 0, 0])),
-        "cup": ("left/palm", transform_from_pose([0.0, -0.05, -0.04, 0, 0, 0])),
-    }
-    resolver = FrameResolver(
-        robot.kinematics(),
-        scene.frame_tree(),
-        attachments=held,
-        T_w_root=scene.robot.T_world_base,
-    )
     kinds = (
         PositionConstraint,
         OrientationConstraint,
@@ -315,6 +299,36 @@ def bench_model_check(
 
     arcs = [(a.id, [c for c in a.constraints if usable(c)]) for a in mapping.graph.arcs]
     arc_id, cs = max(arcs, key=lambda x: len(x[1]))
+    return robot, scene, arc_id, cs
+
+
+def bench_model_check(
+    task: str = "pour_in", reps: int = 500, seed: int = 0, model: Path | None = None
+) -> list[dict]:
+    """Median µs to check one configuration against the largest arc set of a learned model
+    (:func:`largest_arc_set`), compiled against the task scene's frames with the cup attached
+    to the left palm and the bottle to the right (as while pouring), so FK of every robot and
+    held-object frame is included. Returns no rows when the model is missing.
+    """
+    from pbd.planning import FrameResolver
+    from pbd.spatial import transform_from_pose
+
+    found = largest_arc_set(task, model)
+    if found is None:
+        return []
+    robot, scene, arc_id, cs = found
+    # As the planner sees the arc n4 -> n5: the cup held in the left hand, the bottle in the
+    # right (their frames then move with the robot, so FK counts).
+    held = {
+        "bottle": ("right/palm", transform_from_pose([0.0, 0.05, -0.04, 0, 0, 0])),
+        "cup": ("left/palm", transform_from_pose([0.0, -0.05, -0.04, 0, 0, 0])),
+    }
+    resolver = FrameResolver(
+        robot.kinematics(),
+        scene.frame_tree(),
+        attachments=held,
+        T_w_root=scene.robot.T_world_base,
+    )
     cc = CompiledConstraints(ConstraintSet(tuple(cs)), resolver, robot.joint_names)
     rng = np.random.default_rng(seed)
     Q = rng.uniform(robot.lower, robot.upper, size=(reps, robot.dof))

@@ -101,6 +101,22 @@ def test_constraints_needing_a_simulator_give_a_result(albert):
     assert not res.success and res.reason == "unsupported_constraints" and res.progress == -1
 
 
+def _two_arm_planner(robot, resolver, **kw):
+    """A planner of adero's two arms with small goal and time budgets."""
+    return GraphPlanner(
+        resolver,
+        robot.joint_names,
+        ("left", "right"),
+        ("left/tcp", "right/tcp"),
+        robot.lower,
+        robot.upper,
+        max_goals=3,
+        goal_time=2.0,
+        time_limit=20.0,
+        **kw,
+    )
+
+
 def test_two_arms_reach_their_regions_in_one_node():
     from pbd.world import load_robot
 
@@ -125,17 +141,7 @@ def test_two_arms_reach_their_regions_in_one_node():
     g = StrategyGraph(
         "two_arms", (Node("start", (0.0, 0.0)), node), (Arc("start", "both", (0.5, 2.0)),)
     )
-    planner = GraphPlanner(
-        resolver,
-        robot.joint_names,
-        ("left", "right"),
-        ("left/tcp", "right/tcp"),
-        robot.lower,
-        robot.upper,
-        max_goals=3,
-        goal_time=2.0,
-        time_limit=20.0,
-    )
+    planner = _two_arm_planner(robot, resolver)
     res = planner.plan(g, robot.home, rng=1)
     assert res.success, res.reason
     P = resolver.poses(["left/tcp", "right/tcp"], res.path[-1:])[0]
@@ -189,18 +195,7 @@ def test_an_arm_that_keeps_its_joints_in_all_goals_stays_out_of_the_segment(monk
     left, right = list(robot.arms["left"]), list(robot.arms["right"])
     for hold in (True, False):
         joints.clear()
-        planner = GraphPlanner(
-            resolver,
-            robot.joint_names,
-            ("left", "right"),
-            ("left/tcp", "right/tcp"),
-            robot.lower,
-            robot.upper,
-            max_goals=3,
-            goal_time=2.0,
-            time_limit=20.0,
-            hold_still=hold,
-        )
+        planner = _two_arm_planner(robot, resolver, hold_still=hold)
         res = planner.plan(g, robot.home, rng=1)
         assert res.success, res.reason
         planned = set(np.asarray(joints[-1]).tolist())
