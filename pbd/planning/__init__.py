@@ -80,7 +80,7 @@ from pbd.planning._robot_plan import (
     timed_path,
 )
 from pbd.planning._state import PIN_MAX_BATCH, FrameResolver, FrameSpec, RobotWorldState
-from pbd.planning._steer import task_space_steer
+from pbd.planning._steer import null_space_walk, task_space_steer, task_space_track
 
 __all__ = [
     "ContactProjection",
@@ -142,5 +142,8 @@ __all__ = [
     "project_rgd",
     "solve_ompl",
     "task_space_resolution",
+    "null_space_walk",
+    "null_space_walk",
     "task_space_steer",
+    "task_space_track",
 ]

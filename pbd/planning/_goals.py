@@ -65,6 +65,7 @@ from pbd.constraints import (
 from pbd.constraints import _functions as fn
 from pbd.planning._compiled import CompiledConstraints
 from pbd.planning._projection import ConstraintProjector
+from pbd.planning._steer import null_space_walk, task_space_track
 from pbd.spatial import invert_transform
 from pbd.world import Kinematics
 
@@ -587,6 +588,97 @@ class GoalSampler:
                 ):
                     return x
         return None
+
+    @with_single_blas_thread
+    def aligned(
+        self,
+        q_start: ArrayLike,
+        goals: ArrayLike,
+        rng: np.random.Generator,
+        *,
+        limit: int = 4,
+        same: float = 0.05,
+    ) -> NDArray[np.float64]:
+        """Goals re-solved on the start's arm branch: ``(k, dof)``, at most one per goal.
+
+        Goal sampling finds tip poses on any IK branch (most of them 2-6 rad from the start
+        on learned pour-in's pour nodes), and a constrained segment rarely reaches a goal on
+        another branch: it must keep the hand and the held objects inside the arc's regions
+        the whole way. A node's constraints on the tips and the bodies rigid with them hold
+        at a goal's tip poses on any branch, so for each of the first ``limit`` goals the
+        tips of the moving chains (those :meth:`sample` does not hold) are tracked straight
+        from ``q_start`` to the goal's tip poses with the least joint motion
+        (:func:`~pbd.planning.task_space_track`), and the end is projected onto the node and
+        arc constraints. Where it collides (the start branch's elbow in a crate wall or the
+        robot's torso at the goal pose), the arms' self-motion swings the elbow until it is
+        free (:func:`~pbd.planning.null_space_walk`). Kept when every constraint holds and it
+        is collision-free. A goal within ``same`` (rad, largest joint difference) of its
+        re-solved version is on the start's branch already and gives none.
+
+        Parameters
+        ----------
+        q_start : array_like, shape (dof,)
+        goals : array_like, shape (n, dof)
+        rng : numpy.random.Generator
+            Directions of the self-motion.
+        limit : int
+        same : float
+        """
+        q_start = np.asarray(q_start, dtype=np.float64)
+        goals = np.atleast_2d(np.asarray(goals, dtype=np.float64))
+        none = np.zeros((0, q_start.size))
+        held, _ = self._chain_roles(q_start)
+        moving = [k for k in range(len(self.chains)) if k not in held]
+        if not moving or limit < 1:
+            return none
+        idx = np.unique(np.concatenate([self._chain_cols[k] for k in moving]))
+        tips = [self.tips[k] for k in moving]
+        track = task_space_track(self.resolver, tips, idx, self.lower, self.upper, null_gain=0.0)
+        projector = ConstraintProjector(
+            self.target,
+            self.lower,
+            self.upper,
+            tol=self.tol,
+            rng=rng,
+            active=idx,
+            margin=self.margin,
+            rgd_iter=self.rgd_iter,
+            escape_iter=self.escape_iter,
+        )
+
+        def holds(x: NDArray[np.float64]) -> bool:
+            return bool(
+                self.target.satisfied(x[None], self.tol)[0]
+                and all(a.satisfied(x[None], self.tol)[0] for a in self.arcs)
+            )
+
+        def free(x: NDArray[np.float64]) -> bool:
+            return self.collision_free is None or bool(self.collision_free(x))
+
+        out = []
+        for g in goals[:limit]:
+            W = track(q_start, g)
+            if np.abs(W[-1] - g).max() <= same:
+                continue
+            res = projector(W[-1])
+            q = res.q
+            if not (res.success and holds(q)):
+                continue
+            if not free(q):
+                q = null_space_walk(
+                    self.resolver,
+                    tips,
+                    idx,
+                    self.lower,
+                    self.upper,
+                    q,
+                    lambda x: free(x) and holds(x),
+                    rng,
+                )
+                if q is None:
+                    continue
+            out.append(q)
+        return np.stack(out) if out else none
 
     @with_single_blas_thread
     def sample(

@@ -187,6 +187,10 @@ class GraphPlanner:
     steer : bool
         CBiRRT's straight tries first follow the moving arms' tips along straight lines in
         task space (:func:`~pbd.planning.task_space_steer`), then the joint-space line.
+    align_goals : int
+        With ``steer``: the nearest this many goals of a node are also re-solved on the
+        start's arm branch (their tip poses tracked straight from the start,
+        :meth:`GoalSampler.aligned`) and those re-solved goals are tried first.
     time_limit : float
         Overall limit, s (thesis: 30 s).
     max_segment_attempts : int
@@ -252,6 +256,7 @@ class GraphPlanner:
         nearest_goals_first: bool = True,
         hold_still: bool = True,
         steer: bool = True,
+        align_goals: int = 4,
     ):
         if backend not in ("cbirrt", "ompl"):
             raise ValueError(f"backend must be 'cbirrt' or 'ompl', got {backend!r}")
@@ -291,6 +296,7 @@ class GraphPlanner:
         self.nearest_goals_first = bool(nearest_goals_first)
         self.hold_still = bool(hold_still)
         self.steer = bool(steer)
+        self.align_goals = int(align_goals)
 
     def _compile(
         self, constraints: Sequence, resolver: FrameResolver | None = None, skip=frozenset()
@@ -370,13 +376,7 @@ class GraphPlanner:
         free = collision_free or (lambda q: True)
         steer = None
         if self.steer:
-            kin = self.resolver.kin
-            moved = set(idx.tolist())
-            tips = [
-                t
-                for c, t in zip(self.chains, self.tips, strict=True)
-                if moved >= set(kin.chains[c])
-            ]
+            tips = self._tips_moved(idx)
             if tips:
                 steer = task_space_steer(arc.resolver, tips, idx, self.lower, self.upper)
         problem = ConstrainedProblem.from_constraints(
@@ -625,6 +625,12 @@ class GraphPlanner:
                         # every fourth IK from a random configuration).
                         d = np.linalg.norm(kept - q0[None], axis=1)
                         kept = kept[np.argsort(d, kind="stable")]
+                    if self.steer and self.align_goals > 0:
+                        # Goals on the start's arm branch first: the same tip poses reached
+                        # straight from here (GoalSampler.aligned), which the segment's
+                        # straight try follows.
+                        al = sampler.aligned(q0, kept, rng, limit=self.align_goals)
+                        kept = np.concatenate([al, kept])
                     remaining[level] = kept
                     attempts[level] = 0
             goals = remaining[level]
@@ -691,6 +697,14 @@ class GraphPlanner:
             tuple(order),
             tuple(sorted(relaxed)),
         )
+
+    def _tips_moved(self, idx: NDArray[np.intp]) -> list[str]:
+        """The tips of the chains whose joints are all among ``idx``."""
+        moved = set(idx.tolist())
+        kin = self.resolver.kin
+        return [
+            t for c, t in zip(self.chains, self.tips, strict=True) if moved >= set(kin.chains[c])
+        ]
 
     def _moving(
         self, sel: Sequence[int], q0: NDArray[np.float64], goals: NDArray[np.float64]

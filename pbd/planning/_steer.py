@@ -31,7 +31,7 @@ def _rotvec(R: NDArray[np.float64]) -> NDArray[np.float64]:
     return Rotation.from_matrix(R).as_rotvec()
 
 
-def task_space_steer(
+def task_space_track(
     resolver: FrameResolver,
     tips: Sequence[str],
     joints: ArrayLike,
@@ -41,28 +41,36 @@ def task_space_steer(
     linear_step: float = 0.02,
     angular_step: float = np.deg2rad(4.0),
     iterations: int = 3,
+    final_iterations: int = 10,
     damping: float = 1e-4,
     null_gain: float = 0.5,
     max_step: float = 0.2,
 ) -> SteerFn:
-    """``steer(qa, qb) -> W (k, dof)``: configurations moving ``tips`` straight from qa to qb.
+    """``track(qa, qb) -> W (k, dof)``: configurations moving ``tips`` straight from their
+    poses at qa to those at qb, the last one tracked onto qb's tip poses.
+
+    Damped least squares follows the interpolated tip poses (positions linearly, orientations
+    along the geodesic); its null space pulls the arm towards the straight joint-space
+    interpolation from qa to qb (``null_gain`` 0: the least joint motion, which keeps qa's
+    arm branch, e.g. its elbow side). The last waypoint gets ``final_iterations`` more
+    iterations: it has the tips at qb's poses within the tracking error, in general at other
+    joints than qb (another branch of the same tip poses, when qb's is not qa's).
 
     Parameters
     ----------
     resolver : FrameResolver
         World poses and Jacobians of the tips.
     tips : sequence of str
-        Frames to move along straight lines (position linearly, orientation along the
-        geodesic), e.g. the wrists or TCPs of the moving arms.
+        Frames to move along straight lines, e.g. the wrists or TCPs of the moving arms.
     joints : array_like of int
-        The joints the steering moves (the others keep ``qa``'s values).
+        The joints the tracking moves (the others keep ``qa``'s values).
     lower, upper : array_like, shape (dof,)
         Joint limits.
     linear_step, angular_step : float
         Largest tip motion between waypoints (m, rad); the number of waypoints follows from
         the longest tip motion.
-    iterations : int
-        Damped least squares iterations per waypoint.
+    iterations, final_iterations : int
+        Damped least squares iterations per waypoint, and more at the last one.
     damping : float
         Damping of ``J J^T`` (m², rad²).
     null_gain : float
@@ -74,10 +82,8 @@ def task_space_steer(
     Returns
     -------
     callable
-        ``steer(qa (dof,), qb (dof,))`` -> waypoints ``(k, dof)`` after ``qa``, ending with
-        ``qb`` itself (the tracked configuration before it has the tips at ``qb``'s poses
-        within the tracking error). Waypoints are not checked against constraints or
-        collisions: the caller's Extend projects and checks them.
+        ``track(qa (dof,), qb (dof,))`` -> waypoints ``(k, dof)`` after ``qa``. Waypoints are
+        not checked against constraints or collisions.
     """
     tips = tuple(tips)
     idx = np.asarray(joints, dtype=np.intp)
@@ -85,7 +91,7 @@ def task_space_steer(
     hi = np.asarray(upper, dtype=np.float64)[idx]
     T = len(tips)
 
-    def steer(qa: NDArray[np.float64], qb: NDArray[np.float64]) -> NDArray[np.float64]:
+    def track(qa: NDArray[np.float64], qb: NDArray[np.float64]) -> NDArray[np.float64]:
         qa = np.asarray(qa, dtype=np.float64)
         qb = np.asarray(qb, dtype=np.float64)
         P = resolver.poses(tips, np.stack([qa, qb]))  # (2, T, 4, 4)
@@ -103,12 +109,12 @@ def task_space_steer(
         )
         q = qa.copy()
         out = []
-        for j in range(1, k):
+        for j in range(1, k + 1):
             s = j / k
             p_t = p0 + s * (p1 - p0)
             R_t = Rotation.from_rotvec(s * r01).as_matrix() @ R0
             q_lin = qa[idx] + s * (qb[idx] - qa[idx])
-            for _ in range(iterations):
+            for _ in range(iterations + (final_iterations if j == k else 0)):
                 Pc, J = resolver.jacobians(tips, q)
                 e = np.concatenate(
                     [
@@ -121,14 +127,143 @@ def task_space_steer(
                 A = Jc @ Jc.T
                 A[np.diag_indices_from(A)] += damping
                 dq = Jc.T @ np.linalg.solve(A, e)
-                z = null_gain * (q_lin - q[idx])
-                dq += z - Jc.T @ np.linalg.solve(A, Jc @ z)
+                if null_gain:
+                    z = null_gain * (q_lin - q[idx])
+                    dq += z - Jc.T @ np.linalg.solve(A, Jc @ z)
                 big = float(np.abs(dq).max(initial=0.0))
                 if big > max_step:
                     dq *= max_step / big
                 q[idx] = np.clip(q[idx] + dq, lo, hi)
             out.append(q.copy())
-        out.append(qb.copy())
         return np.stack(out)
 
+    return track
+
+
+def task_space_steer(
+    resolver: FrameResolver,
+    tips: Sequence[str],
+    joints: ArrayLike,
+    lower: ArrayLike,
+    upper: ArrayLike,
+    **kwargs,
+) -> SteerFn:
+    """``steer(qa, qb) -> W (k, dof)``: :func:`task_space_track` waypoints ending with
+    ``qb`` itself (in place of the last tracked one, which has the tips at ``qb``'s poses
+    within the tracking error).
+
+    Parameters are those of :func:`task_space_track` (``final_iterations`` is unused: the
+    last tracked waypoint is replaced). Waypoints are not checked against constraints or
+    collisions: the caller's Extend projects and checks them.
+    """
+    kwargs["final_iterations"] = 0
+    track = task_space_track(resolver, tips, joints, lower, upper, **kwargs)
+
+    def steer(qa: NDArray[np.float64], qb: NDArray[np.float64]) -> NDArray[np.float64]:
+        W = track(qa, qb)
+        W[-1] = np.asarray(qb, dtype=np.float64)
+        return W
+
     return steer
+
+
+def null_space_walk(
+    resolver: FrameResolver,
+    tips: Sequence[str],
+    joints: ArrayLike,
+    lower: ArrayLike,
+    upper: ArrayLike,
+    q: ArrayLike,
+    accept: Callable[[NDArray[np.float64]], bool],
+    rng: np.random.Generator,
+    *,
+    step: float = 0.1,
+    max_steps: int = 30,
+    walks: int = 2,
+    corrections: int = 2,
+    damping: float = 1e-6,
+) -> NDArray[np.float64] | None:
+    """A configuration with ``q``'s tip poses that ``accept`` takes, found by self-motion.
+
+    A redundant arm (7 joints for a 6-DOF tip pose) reaches a tip pose along a family of
+    configurations (its elbow circle). Where the configuration one branch gives collides (the
+    elbow in a crate wall or in the robot's torso), walking along the null space of the tips'
+    Jacobian swings the elbow while the tips stay (damped least squares corrections undo the
+    first-order drift after each step).
+
+    Parameters
+    ----------
+    resolver : FrameResolver
+    tips : sequence of str
+    joints : array_like of int
+        The joints that move.
+    lower, upper : array_like, shape (dof,)
+    q : array_like, shape (dof,)
+    accept : callable ``(dof,) -> bool``
+        Tested after every step (e.g. collision-free and the constraints hold).
+    rng : numpy.random.Generator
+        Initial walk directions in the null space.
+    step : float
+        Joint-space length of a step, rad.
+    max_steps, walks : int
+        Steps per walk; walks (alternately opposite initial directions).
+    corrections, damping : int, float
+        Tip-pose corrections per step and their damping.
+
+    Returns
+    -------
+    ndarray, shape (dof,), or None
+    """
+    tips = tuple(tips)
+    idx = np.asarray(joints, dtype=np.intp)
+    lo = np.asarray(lower, dtype=np.float64)[idx]
+    hi = np.asarray(upper, dtype=np.float64)[idx]
+    q = np.asarray(q, dtype=np.float64)
+    T = len(tips)
+    target = resolver.poses(tips, q[None])[0]
+
+    def basis(x: NDArray[np.float64]) -> NDArray[np.float64]:
+        # Orthonormal null space (n, n - rank) of the tips' Jacobian on ``idx``.
+        Jc = resolver.jacobians(tips, x)[1].reshape(6 * T, -1)[:, idx]
+        _, s, Vt = np.linalg.svd(Jc)
+        rank = int(np.count_nonzero(s > 1e-6 * max(s[0], 1e-12)))
+        return Vt[rank:].T
+
+    z0 = None
+    for w in range(walks):
+        x = q.copy()
+        N = basis(x)
+        if N.shape[1] == 0:
+            return None
+        if w % 2 == 0 or z0 is None:
+            z0 = N @ rng.normal(size=N.shape[1])
+            d = z0
+        else:
+            d = -z0
+        for _ in range(max_steps):
+            d = N @ (N.T @ d)
+            nd = float(np.linalg.norm(d))
+            if nd < 1e-9:
+                break
+            d = d / nd
+            before = x[idx].copy()
+            x[idx] = np.clip(x[idx] + step * d, lo, hi)
+            if np.linalg.norm(x[idx] - before) < 0.25 * step:
+                break  # a joint limit blocks the self-motion this way
+            for _ in range(corrections):
+                P, J = resolver.jacobians(tips, x)
+                e = np.concatenate(
+                    [
+                        target[:, :3, 3] - P[:, :3, 3],
+                        _rotvec(target[:, :3, :3] @ np.swapaxes(P[:, :3, :3], -1, -2)),
+                    ],
+                    axis=1,
+                ).reshape(-1)
+                Jc = J.reshape(6 * T, -1)[:, idx]
+                A = Jc @ Jc.T
+                A[np.diag_indices_from(A)] += damping
+                x[idx] = np.clip(x[idx] + Jc.T @ np.linalg.solve(A, e), lo, hi)
+            if accept(x):
+                return x
+            N = basis(x)
+    return None

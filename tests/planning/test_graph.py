@@ -276,7 +276,8 @@ def test_the_segment_planner_gets_the_nearest_goals_first(albert, monkeypatch):
     monkeypatch.setattr(graph_mod.GraphPlanner, "_segment", spy)
     for near in (True, False):
         handed.clear()
-        robot, _, planner = _planner(albert, nearest_goals_first=near)
+        # (no re-solved goals put first: GoalSampler.aligned, tested below)
+        robot, _, planner = _planner(albert, nearest_goals_first=near, align_goals=0)
         res = planner.plan(_graph(), robot.home, rng=1)
         assert res.success, res.reason
         d = [np.linalg.norm(G - q0[None], axis=1) for q0, G in handed if G.shape[0] > 1]
@@ -285,6 +286,41 @@ def test_the_segment_planner_gets_the_nearest_goals_first(albert, monkeypatch):
             assert all(np.all(np.diff(x) >= 0) for x in d)
         else:
             assert not all(np.all(np.diff(x) >= 0) for x in d)  # sampled order is not sorted
+
+
+def test_goals_resolved_on_the_start_branch_are_handed_first(albert, monkeypatch):
+    # With steer and align_goals, a node's goals reach the segment planner with their
+    # re-solved versions on the start's arm branch in front (GoalSampler.aligned), each
+    # obeying the node's constraints.
+    import pbd.planning._graph as graph_mod
+
+    handed, aligned = [], []
+    seg, al = graph_mod.GraphPlanner._segment, graph_mod.GoalSampler.aligned
+
+    def spy_segment(self, arc, q0, goals, *a, **kw):
+        handed.append((q0.copy(), goals.copy()))
+        return seg(self, arc, q0, goals, *a, **kw)
+
+    def spy_aligned(self, q0, goals, *a, **kw):
+        out = al(self, q0, goals, *a, **kw)
+        aligned.append((q0.copy(), goals.copy(), out.copy(), self.node))
+        return out
+
+    monkeypatch.setattr(graph_mod.GraphPlanner, "_segment", spy_segment)
+    monkeypatch.setattr(graph_mod.GoalSampler, "aligned", spy_aligned)
+    robot, _, planner = _planner(albert, align_goals=2, nearest_goals_first=True)
+    res = planner.plan(_graph(), robot.home, rng=1)
+    assert res.success, res.reason
+    assert aligned and len(aligned) == len(handed)
+    for (q0, sampled, out, node), (q0s, goals) in zip(aligned, handed, strict=True):
+        np.testing.assert_array_equal(q0, q0s)
+        assert out.shape[0] <= 2 and goals.shape[0] == sampled.shape[0] + out.shape[0]
+        np.testing.assert_array_equal(goals[: out.shape[0]], out)
+        np.testing.assert_array_equal(goals[out.shape[0] :], sampled)
+        if out.shape[0]:
+            assert node.satisfied(out, planner.tol).all()
+    # (the home start's branch differs from the goals' at both nodes of this graph)
+    assert all(a[2].shape[0] >= 1 for a in aligned)
 
 
 def test_min_goals_after_is_a_fraction(albert):

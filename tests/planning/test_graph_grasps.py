@@ -183,7 +183,8 @@ def test_the_place_lookahead_keeps_the_goals_that_leave_room_for_the_next_node(a
     monkeypatch.setattr(GoalSampler, "pose_feasibility", spy_feasibility)
     monkeypatch.setattr(GraphPlanner, "_segment", spy_segment)
 
-    robot, kin, planner = _planner(albert, max_goals=20, time_limit=60.0)
+    # (no re-solved goals in front of the kept ones: GoalSampler.aligned)
+    robot, kin, planner = _planner(albert, max_goals=20, time_limit=60.0, align_goals=0)
     res = planner.plan(_lookahead_graph(), robot.home, rng=0)
     assert res.success, res.reason
     q_pick, q_place, q_end = (s.path[-1] for s in res.segments)

@@ -11,7 +11,10 @@ from pbd.planning import (
     CompiledConstraints,
     ConstrainedProblem,
     FrameResolver,
+    GoalSampler,
+    null_space_walk,
     task_space_steer,
+    task_space_track,
 )
 from pbd.regions import Box
 
@@ -81,3 +84,87 @@ def test_cbirrt_follows_the_waypoints_through_a_tube(carry):
     assert cc.satisfied(full, 1e-4).all()
     p = resolver.poses([tcp], full)[:, 0, :3, 3]
     assert np.abs(p[:, 0] - 0.8).max() <= 0.01 + 1e-4 and np.abs(p[:, 2] - 1.0).max() <= 0.0101
+
+
+def _other_branch(kin, tcp, arm, q, rng_seed=0, far=1.0):
+    """An IK solution with ``q``'s TCP pose at least ``far`` rad (largest joint) from ``q``."""
+    T = FrameResolver(kin).poses([tcp], q[None])[0, 0]
+    rng = np.random.default_rng(rng_seed)
+    for _ in range(200):
+        seed = q.copy()
+        seed[arm] = rng.uniform(kin.lower[arm], kin.upper[arm])
+        res = kin.ik("right", tcp, T, q_seed=seed, rng=int(rng.integers(2**31)), restarts=0)
+        if res.success and np.abs(res.q - q).max() > far:
+            return res.q
+    raise AssertionError("no other branch found")
+
+
+def test_track_reaches_the_goal_pose_on_the_start_branch(carry):
+    robot, resolver, tcp, arm, qa, qb, _ = carry
+    kin = resolver.kin
+    qb_far = _other_branch(kin, tcp, arm, qb)
+    track = task_space_track(resolver, [tcp], arm, robot.lower, robot.upper, null_gain=0.0)
+    W = track(qa, qb_far)
+    assert W.shape == (15, robot.dof)
+    P = resolver.poses([tcp], np.stack([W[-1], qb_far]))[:, 0]
+    assert np.linalg.norm(P[0, :3, 3] - P[1, :3, 3]) < 1e-3
+    cos = (np.trace(P[0, :3, :3].T @ P[1, :3, :3]) - 1.0) / 2.0
+    assert np.arccos(np.clip(cos, -1.0, 1.0)) < np.deg2rad(0.5)
+    # The least joint motion keeps qa's branch: the end is near qb (same branch as qa), not
+    # near the goal on the other branch.
+    assert np.abs(W[-1] - qb).max() < 0.1
+    assert np.abs(W[-1] - qb_far).max() > 0.9
+
+
+def test_aligned_goals_are_resolved_on_the_start_branch(carry):
+    robot, resolver, tcp, arm, qa, qb, cc = carry
+    kin = resolver.kin
+    p_goal = resolver.poses([tcp], qb[None])[0, 0, :3, 3]
+    node = CompiledConstraints(
+        ConstraintSet(
+            (
+                PositionConstraint(
+                    id="tcp.goal",
+                    frames=(tcp, "world", "world"),
+                    region=Box(p_goal, [0, 0, 0], [-0.005] * 3, [0.005] * 3),
+                ),
+            )
+        ),
+        resolver,
+        robot.joint_names,
+    )
+    sampler = GoalSampler(node, [cc], kin, "right", tcp, robot.lower, robot.upper)
+    qb_far = _other_branch(kin, tcp, arm, qb)
+    assert node.satisfied(qb_far[None], 1e-4)[0]
+    rng = np.random.default_rng(0)
+    out = sampler.aligned(qa, np.stack([qb_far, qb]), rng)
+    # One re-solved goal for the far one; qb is on qa's branch already (none for it).
+    assert out.shape == (1, robot.dof)
+    assert node.satisfied(out, 1e-4).all() and cc.satisfied(out, 1e-4).all()
+    assert np.abs(out[0] - qb).max() < 0.1
+    # Joints outside the arm keep the start's values.
+    others = np.setdiff1d(np.arange(robot.dof), arm)
+    np.testing.assert_array_equal(out[0, others], qa[others])
+    assert sampler.aligned(qa, qb_far[None], rng, limit=0).shape == (0, robot.dof)
+
+
+def test_null_space_walk_swings_the_arm_with_the_tip_in_place(carry):
+    robot, resolver, tcp, arm, _, qb, _ = carry
+    rng = np.random.default_rng(3)
+
+    def moved(x):
+        return float(np.abs(x[arm] - qb[arm]).max()) > 0.4
+
+    q = null_space_walk(resolver, [tcp], arm, robot.lower, robot.upper, qb, moved, rng)
+    assert q is not None and moved(q)
+    P = resolver.poses([tcp], np.stack([q, qb]))[:, 0]
+    assert np.linalg.norm(P[0, :3, 3] - P[1, :3, 3]) < 1e-3
+    cos = (np.trace(P[0, :3, :3].T @ P[1, :3, :3]) - 1.0) / 2.0
+    assert np.arccos(np.clip(cos, -1.0, 1.0)) < np.deg2rad(0.5)
+    others = np.setdiff1d(np.arange(robot.dof), arm)
+    np.testing.assert_array_equal(q[others], qb[others])
+    # Nothing acceptable: None after the walks.
+    never = null_space_walk(
+        resolver, [tcp], arm, robot.lower, robot.upper, qb, lambda x: False, rng, max_steps=5
+    )
+    assert never is None
