@@ -5,6 +5,7 @@ Usage::
     python benchmarks/planning_learned.py [--tasks pour_in bottle_in_crate grasp_pringles]
         [--seeds 100] [--seed-start 0] [--time-limit 30] [--backend cbirrt] [--no-path-check]
         [--scenes sampled|demonstrated] [--replay] [--min-goals-after F] [--segment-time S]
+        [--segment-attempts N] [--no-steer]
         [--out benchmarks/out/planning_learned.csv]
         [--runs-out benchmarks/out/planning_learned_runs.csv]
         [--stats-out benchmarks/out/planning_learned_constraints.csv]
@@ -134,6 +135,7 @@ def run_task(
     min_goals_after: float | None = None,
     segment_time: float | None = None,
     steer: bool = True,
+    segment_attempts: int | None = None,
 ) -> tuple[list[dict], dict[str, list[int]]] | None:
     """Runs of one task's model over ``seeds``; None when the model or task file is missing.
 
@@ -182,6 +184,8 @@ def run_task(
                 kw["min_goals_after"] = min_goals_after
             if segment_time is not None:
                 kw["segment_time"] = segment_time
+            if segment_attempts is not None:
+                kw["max_segment_attempts"] = segment_attempts
             if not steer:
                 kw["steer"] = False
             sp = plan_in_scene(
@@ -292,6 +296,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument(
         "--segment-time", type=float, help="time per segment attempt, s (default: the stage's)"
     )
+    ap.add_argument(
+        "--segment-attempts", type=int, help="segment attempts per node (default: the stage's)"
+    )
     ap.add_argument("--no-steer", action="store_true", help="straight tries in joint space only")
     ap.add_argument("--models", type=Path, default=Path("models"))
     ap.add_argument("--out", type=Path, default=Path("benchmarks/out/planning_learned.csv"))
@@ -318,6 +325,7 @@ def main(argv: list[str] | None = None) -> int:
             min_goals_after=args.min_goals_after,
             segment_time=args.segment_time,
             steer=not args.no_steer,
+            segment_attempts=args.segment_attempts,
         )
         if out is None:
             continue

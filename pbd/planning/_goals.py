@@ -40,6 +40,11 @@ at the seed configuration. Nodes without position constraints, and attempts afte
 failures, fall back to a random configuration of the chain that is then projected (the RGD goal
 sampling of [10] in the thesis).
 
+Goals on the start's arm branch (:meth:`GoalSampler.aligned`, an addition to §3.4.2): the tip
+poses of sampled goals are reached again from the segment's start by a straight task-space track
+with the least joint motion (and the arm's self-motion out of collisions), so that the segment
+planner gets goals its straight tries reach.
+
 Every attempt updates per-constraint counts (satisfied / violated at the projected
 configuration): the inconsistency statistics of §4.5.2. Sampling stops at ``max_goals`` (thesis:
 100) or ``time_limit`` (thesis: 2 s).
@@ -581,13 +586,30 @@ class GoalSampler:
                     break
                 x[cols] = res.q[cols]
             else:
-                if (
-                    self.target.satisfied(x[None], self.tol)[0]
-                    and all(a.satisfied(x[None], self.tol)[0] for a in self.arcs)
-                    and self.collision_free(x)
-                ):
+                if self._holds(x) and self.collision_free(x):
                     return x
         return None
+
+    def _projector(self, active: NDArray[np.intp], rng: np.random.Generator) -> ConstraintProjector:
+        """Projection onto the node's and the arcs' constraints moving the joints ``active``."""
+        return ConstraintProjector(
+            self.target,
+            self.lower,
+            self.upper,
+            tol=self.tol,
+            rng=rng,
+            active=active,
+            margin=self.margin,
+            rgd_iter=self.rgd_iter,
+            escape_iter=self.escape_iter,
+        )
+
+    def _holds(self, q: NDArray[np.float64]) -> bool:
+        """Whether the node's and the arcs' constraints all hold at ``q`` ``(dof,)``."""
+        return bool(
+            self.target.satisfied(q[None], self.tol)[0]
+            and all(a.satisfied(q[None], self.tol)[0] for a in self.arcs)
+        )
 
     @with_single_blas_thread
     def aligned(
@@ -634,23 +656,7 @@ class GoalSampler:
         idx = np.unique(np.concatenate([self._chain_cols[k] for k in moving]))
         tips = [self.tips[k] for k in moving]
         track = task_space_track(self.resolver, tips, idx, self.lower, self.upper, null_gain=0.0)
-        projector = ConstraintProjector(
-            self.target,
-            self.lower,
-            self.upper,
-            tol=self.tol,
-            rng=rng,
-            active=idx,
-            margin=self.margin,
-            rgd_iter=self.rgd_iter,
-            escape_iter=self.escape_iter,
-        )
-
-        def holds(x: NDArray[np.float64]) -> bool:
-            return bool(
-                self.target.satisfied(x[None], self.tol)[0]
-                and all(a.satisfied(x[None], self.tol)[0] for a in self.arcs)
-            )
+        projector = self._projector(idx, rng)
 
         def free(x: NDArray[np.float64]) -> bool:
             return self.collision_free is None or bool(self.collision_free(x))
@@ -662,7 +668,7 @@ class GoalSampler:
                 continue
             res = projector(W[-1])
             q = res.q
-            if not (res.success and holds(q)):
+            if not (res.success and self._holds(q)):
                 continue
             if not free(q):
                 q = null_space_walk(
@@ -672,7 +678,7 @@ class GoalSampler:
                     self.lower,
                     self.upper,
                     q,
-                    lambda x: free(x) and holds(x),
+                    lambda x: free(x) and self._holds(x),
                     rng,
                 )
                 if q is None:
@@ -722,19 +728,9 @@ class GoalSampler:
             for keep, ks in sampled.items()
         }
         seed_projected = False
-        projector = ConstraintProjector(
-            self.target,
-            self.lower,
-            self.upper,
-            tol=self.tol,
-            rng=rng,
-            # A held arm stays where it is: projection moves the others only, so that every
-            # goal keeps it at the seed and the segment to the goal can leave it out.
-            active=move_idx,
-            margin=self.margin,
-            rgd_iter=self.rgd_iter,
-            escape_iter=self.escape_iter,
-        )
+        # A held arm stays where it is: projection moves the others only, so that every goal
+        # keeps it at the seed and the segment to the goal can leave it out.
+        projector = self._projector(move_idx, rng)
         ids = [*self.node.ids, *(i for a in self.arcs for i in a.ids)]
         succ = dict.fromkeys(ids, 0)
         fail = dict.fromkeys(ids, 0)

@@ -33,6 +33,10 @@ The first constrained node has no earlier goal to backtrack to: its goals are sa
 until the time limit. A goal-sampling round cut short by the overall time limit that found
 nothing reports ``"timeout"`` (not ``"empty_goal_set"``: it is no evidence about the node).
 
+Each node's goals go to the segment planner nearest first (joint distance from the segment's
+start), with goals re-solved on the start's arm branch in front (``align_goals``,
+:meth:`~pbd.planning.GoalSampler.aligned`).
+
 Grasps (§5.2.1): ``grasps`` lists objects picked at a node (attached, from the configuration
 reached there, rigidly to a robot frame for the following segments) and placed at a later node
 (detached there; the object then rests where it was put). Start frames ``start@<node>/<frame>``

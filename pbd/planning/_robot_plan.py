@@ -645,6 +645,7 @@ def plan_in_scene(
     time_limit: float = 30.0,
     goal_time: float = 2.0,
     segment_time: float = 10.0,
+    max_segment_attempts: int = 3,
     max_goals: int = 20,
     backend: str = "cbirrt",
     joint_speed: float = 0.5,
@@ -666,7 +667,7 @@ def plan_in_scene(
     seed : int
     time_limit : float
         Overall planning limit, s (thesis: 30 s).
-    goal_time, segment_time, max_goals
+    goal_time, segment_time, max_segment_attempts, max_goals
         Goal-sampling and segment budgets (:class:`GraphPlanner`).
     backend : {"cbirrt", "ompl"}
     joint_speed : float
@@ -731,6 +732,7 @@ def plan_in_scene(
         max_goals=max_goals,
         goal_time=goal_time,
         segment_time=segment_time,
+        max_segment_attempts=max_segment_attempts,
         time_limit=time_limit,
         grasps=mapping.grasps,
         start_frames=mapping.start_frames,
