@@ -45,6 +45,14 @@ resolution depend on the goals chosen earlier, so each level gets its own resolv
 :class:`PlanContext`) built from the configurations reached before it; constraints on start
 frames of nodes not reached yet are left out at that level.
 
+Grasp invariants (an addition to §3.4.2): while an object is attached, the hand's pose relative
+to it is the one the pick goal gave it, so every later constraint (nodes and arcs up to the
+place node) relating only the object's frames and frames rigid with the grasping hand frame
+holds at the pick's goal or never; with ``grasp_invariants`` those constraints are required at
+the pick's goal (:meth:`GraphPlanner._grasp_invariants`). A preliminary model has many (the
+wrist relative to the cup at every node of pour-in's pour), learned from the same grasps with
+vision noise.
+
 Lookahead at placements (an addition to §3.2.3 for preliminary models): where an object is put
 down fixes the references of the next node's hand constraints relative to it. A preliminary
 model constrains the next hand pose relative to that object *and* to the world and the other
@@ -67,7 +75,12 @@ from numpy.typing import ArrayLike, NDArray
 
 from pbd._errors import PbdError
 from pbd._threads import with_single_blas_thread
-from pbd.constraints import ConstraintSet
+from pbd.constraints import (
+    ConstraintSet,
+    DirectionConstraint,
+    OrientationConstraint,
+    PositionConstraint,
+)
 from pbd.graph import StrategyGraph, linearize
 from pbd.planning._cbirrt import CBiRRT, PlannerResult
 from pbd.planning._compiled import CompiledConstraints, StateFactory
@@ -195,6 +208,12 @@ class GraphPlanner:
         With ``steer``: the nearest this many goals of a node are also re-solved on the
         start's arm branch (their tip poses tracked straight from the start,
         :meth:`GoalSampler.aligned`) and those re-solved goals are tried first.
+    grasp_invariants : bool
+        Require at a pick node's goals the later constraints on the grasp itself
+        (:meth:`_grasp_invariants`). Off by default: on learned pour-in (seeds 0-39) it
+        turned the empty goal sets at the cup's release n10 into time-outs (37 of 40 either
+        way, median 22.2 s against 21.2 s: the bottle's pick n4 gets 70 more constraints) and
+        bottle-in-crate succeeded in 5 of 12 runs (7 of 12 without).
     time_limit : float
         Overall limit, s (thesis: 30 s).
     max_segment_attempts : int
@@ -261,6 +280,7 @@ class GraphPlanner:
         hold_still: bool = True,
         steer: bool = True,
         align_goals: int = 4,
+        grasp_invariants: bool = False,
     ):
         if backend not in ("cbirrt", "ompl"):
             raise ValueError(f"backend must be 'cbirrt' or 'ompl', got {backend!r}")
@@ -301,6 +321,7 @@ class GraphPlanner:
         self.hold_still = bool(hold_still)
         self.steer = bool(steer)
         self.align_goals = int(align_goals)
+        self.grasp_invariants = bool(grasp_invariants)
 
     def _compile(
         self, constraints: Sequence, resolver: FrameResolver | None = None, skip=frozenset()
@@ -427,6 +448,8 @@ class GraphPlanner:
         first = frozenset(gr.object for gr in self.grasps if gr.pick == order[0])
         n = len(nodes)
 
+        held_cs = self._grasp_invariants(order, nodes, arcs_in) if self.grasp_invariants else {}
+
         def compile_level(level: int, ctx: PlanContext) -> tuple:
             # Start frames of nodes not reached yet cannot be resolved at this level.
             skip = frozenset(
@@ -448,7 +471,10 @@ class GraphPlanner:
                     else c
                     for c in out_cs
                 ]
-            out = self._compile(out_cs, r, skip)
+            # The hand's pose relative to an object picked here stays as it is at the goal until
+            # the object is put down: the later constraints on that relative pose hold at the
+            # goal or nowhere.
+            out = self._compile([*out_cs, *held_cs.get(level, ())], r, skip)
             if self.collision_factory is not None:
                 free = self.collision_factory(ctx)
             else:
@@ -701,6 +727,62 @@ class GraphPlanner:
             tuple(order),
             tuple(sorted(relaxed)),
         )
+
+    def _grasp_invariants(
+        self, order: Sequence[str], nodes: Sequence, arcs_in: Sequence
+    ) -> dict[int, list]:
+        """Per pick level, the later constraints (nodes and arcs up to the place node) that
+        relate only the grasped object's frames and frames rigid with the grasping hand frame.
+
+        While the object is attached their values do not change, so they hold at the pick's
+        goal or never (learned pour-in: the left wrist relative to the cup at the release n10,
+        a 17 x 10 x 8 mm hull in the cup's axes, was out of reach in every attempt after a
+        grasp at the edge of the grasp node's hulls).
+        """
+        if not self.grasps:
+            return {}
+        level_of = {nid: i for i, nid in enumerate(order)}
+        rng = np.random.default_rng(0)
+        Q = rng.uniform(self.lower, self.upper, size=(2, self.lower.size))
+        rigid: dict[tuple[str, str], bool] = {}
+
+        def rigid_with(f: str, hand: str) -> bool:
+            key = (f, hand)
+            if key not in rigid:
+                try:
+                    P = self.resolver.poses([hand, f], Q)
+                except (PbdError, KeyError, ValueError):
+                    rigid[key] = False
+                else:
+                    rel = [invert_transform(P[k, 0]) @ P[k, 1] for k in range(2)]
+                    rigid[key] = bool(
+                        self.resolver.depends_on_q(f) and np.allclose(rel[0], rel[1], atol=1e-9)
+                    )
+            return rigid[key]
+
+        out: dict[int, list] = {}
+        for gr in self.grasps:
+            at = level_of.get(gr.pick)
+            if at is None:
+                continue
+            end = level_of.get(gr.place, len(order) - 1) if gr.place else len(order) - 1
+
+            def ok(f: str, obj: str = gr.object, hand: str = gr.frame) -> bool:
+                return f == obj or f.startswith(f"{obj}/") or rigid_with(f, hand)
+
+            for j in range(at + 1, end + 1):
+                # (the arc out of the pick node is the goal's outgoing arc already)
+                arc = arcs_in[j].constraints if arcs_in[j] and j > at + 1 else ()
+                cs = [*nodes[j].constraints, *arc]
+                for c in cs:
+                    if not c.active or not isinstance(
+                        c, PositionConstraint | OrientationConstraint | DirectionConstraint
+                    ):
+                        continue
+                    fs = set(c.frames)
+                    if all(ok(f) for f in fs) and any(f.split("/", 1)[0] == gr.object for f in fs):
+                        out.setdefault(at, []).append(c)
+        return out
 
     def _tips_moved(self, idx: NDArray[np.intp]) -> list[str]:
         """The tips of the chains whose joints are all among ``idx``."""

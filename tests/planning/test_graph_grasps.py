@@ -258,3 +258,48 @@ def test_the_place_lookahead_keeps_the_goals_that_leave_room_for_the_next_node(a
     scored = [(e[1], e[2]) for e in events if e[0] == "score"]
     dist = [np.abs(q - q_place).max() for q, _ in scored]
     assert min(dist) <= 1e-9 and scored[int(np.argmin(dist))][1] == 0
+
+
+def _grip_graph():
+    """pick (TCP 10 cm above the box, ±2 cm) -> place, where the TCP must be within 5 mm of
+    10 cm above the box: a constraint on the grasp itself, fixed once the box is attached."""
+    place = Node(
+        "place",
+        (2.0, 3.0),
+        (
+            _pos("place.box", "box", "world", [0.85, 0.3, 0.9], 0.03),
+            _pos("place.grip", "right/tcp", "box", [0.0, 0.0, 0.1], 0.005),
+            _ori("place.ori"),
+        ),
+    )
+    retreat = Node(
+        "retreat",
+        (4.0, 5.0),
+        (_pos("retreat.pos", "right/tcp", "box/top", [-0.1, 0.0, 0.1], 0.02), _ori("retreat.ori")),
+    )
+    return StrategyGraph(
+        "pick_place_grip",
+        (_pick(), place, retreat),
+        (Arc("pick", "place", (1.0, 2.0)), Arc("place", "retreat", (3.0, 4.0))),
+    )
+
+
+def test_later_constraints_on_the_grasp_hold_at_the_pick(albert):
+    # place.grip relates only the TCP (the grasping frame) and the box: attached, its value
+    # is the one the pick goal gives it, so the pick's goals must obey it. place.box (box
+    # relative to the world) and the retreat (after the release) are not such constraints.
+    robot, kin, planner = _planner(albert, grasp_invariants=True)
+    g = _grip_graph()
+    order = g.topological_order()
+    nodes = [g.node(n) for n in order]
+    arcs = [None] + [
+        next(a for a in g.arcs if a.from_node == order[i - 1] and a.to_node == order[i])
+        for i in range(1, len(order))
+    ]
+    inv = planner._grasp_invariants(order, nodes, arcs)
+    assert {k: [c.id for c in v] for k, v in inv.items()} == {0: ["place.grip"]}
+    res = planner.plan(g, robot.home, rng=0)
+    assert res.success, res.reason
+    q_pick = res.segments[0].path[-1]
+    p = FrameResolver(kin).poses(["right/tcp"], q_pick[None])[0, 0, :3, 3]
+    assert _inside(p - T_BOX[:3, 3], [0.0, 0.0, 0.1], 0.005)
