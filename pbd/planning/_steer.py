@@ -11,6 +11,11 @@ geodesic. :func:`task_space_steer` gives such waypoints for the planner's Extend
 (:class:`~pbd.planning.CBiRRT` ``connect_first``): differential IK (damped least squares)
 tracks the interpolated tip poses, and its null space pulls the arm towards the straight
 joint-space interpolation so that the track ends on the goal's IK branch.
+
+:func:`task_space_track` is the same track ending at the goal's tip poses rather than at the
+goal configuration; without the null-space pull it keeps the start's arm branch (goals
+re-solved on it, :meth:`~pbd.planning.GoalSampler.aligned`). :func:`null_space_walk` moves a
+redundant arm along its self-motion with the tips in place (an elbow out of a collision).
 """
 
 from __future__ import annotations
