@@ -655,6 +655,7 @@ def plan_in_scene(
     held_gap: float | None = None,
     min_goals_after: float = 0.5,
     steer: bool = True,
+    grasp_invariants: bool = True,
 ) -> ScenePlan:
     """Plan ``graph`` for ``robot`` in ``scene`` (module docstring); failures are results.
 
@@ -685,6 +686,11 @@ def plan_in_scene(
         The fraction of ``goal_time`` after which ``min_goals`` goals suffice.
     steer : bool
         Straight tries along straight tip lines first (:class:`GraphPlanner` ``steer``).
+    grasp_invariants : bool
+        Later constraints on a grasp required at its pick goal (:class:`GraphPlanner`
+        ``grasp_invariants``): learned pour-in in ``make demo``'s fresh scene (seed 0) planned
+        all 11 subgoals in 21.5 s with them and found no goal at n10 without; in its
+        demonstrated scenes (seeds 0-39) 37 of 40 either way.
     held_gap : float, optional
         Keep carried objects this far (m) off what they stood on at the start
         (:class:`HeldClearance`); None (default) lets them touch it, as
@@ -743,6 +749,7 @@ def plan_in_scene(
         min_goals=min_goals,
         settle=settler,
         steer=steer,
+        grasp_invariants=grasp_invariants,
     )
     res = planner.plan(mapping.graph, q_start, rng=seed)
     paths = [sg.path for sg in res.segments] or [q_start[None]]
