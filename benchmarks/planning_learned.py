@@ -5,7 +5,7 @@ Usage::
     python benchmarks/planning_learned.py [--tasks pour_in bottle_in_crate grasp_pringles]
         [--seeds 100] [--seed-start 0] [--time-limit 30] [--backend cbirrt] [--no-path-check]
         [--scenes sampled|demonstrated] [--replay] [--min-goals-after F] [--segment-time S]
-        [--segment-attempts N] [--no-steer]
+        [--segment-attempts N] [--branch-radius R] [--no-steer]
         [--out benchmarks/out/planning_learned.csv]
         [--runs-out benchmarks/out/planning_learned_runs.csv]
         [--stats-out benchmarks/out/planning_learned_constraints.csv]
@@ -136,6 +136,9 @@ def run_task(
     segment_time: float | None = None,
     steer: bool = True,
     segment_attempts: int | None = None,
+    branch_radius: float | None = None,
+    branch_lookahead: int | None = None,
+    quick_goals: int | None = None,
 ) -> tuple[list[dict], dict[str, list[int]]] | None:
     """Runs of one task's model over ``seeds``; None when the model or task file is missing.
 
@@ -186,6 +189,12 @@ def run_task(
                 kw["segment_time"] = segment_time
             if segment_attempts is not None:
                 kw["max_segment_attempts"] = segment_attempts
+            if branch_radius is not None:
+                kw["branch_radius"] = branch_radius
+            if branch_lookahead is not None:
+                kw["branch_lookahead"] = branch_lookahead
+            if quick_goals is not None:
+                kw["quick_goals"] = quick_goals
             if not steer:
                 kw["steer"] = False
             sp = plan_in_scene(
@@ -299,6 +308,21 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument(
         "--segment-attempts", type=int, help="segment attempts per node (default: the stage's)"
     )
+    ap.add_argument(
+        "--branch-radius",
+        type=float,
+        help="on backtracking, drop goals this close (rad) to the abandoned one (default: the stage's)",
+    )
+    ap.add_argument(
+        "--branch-lookahead",
+        type=int,
+        help="rank the first node's goals by the later nodes their arm branch reaches",
+    )
+    ap.add_argument(
+        "--quick-goals",
+        type=int,
+        help="first sample this many goals per node and try them for 1 s (0: off)",
+    )
     ap.add_argument("--no-steer", action="store_true", help="straight tries in joint space only")
     ap.add_argument("--models", type=Path, default=Path("models"))
     ap.add_argument("--out", type=Path, default=Path("benchmarks/out/planning_learned.csv"))
@@ -326,6 +350,9 @@ def main(argv: list[str] | None = None) -> int:
             segment_time=args.segment_time,
             steer=not args.no_steer,
             segment_attempts=args.segment_attempts,
+            branch_radius=args.branch_radius,
+            branch_lookahead=args.branch_lookahead,
+            quick_goals=args.quick_goals,
         )
         if out is None:
             continue

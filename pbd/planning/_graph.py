@@ -13,6 +13,15 @@ reached from the goal chosen at node ``i``, that goal is discarded and segment `
 again to the remaining goals of node ``i``; when they run out, the search returns to node
 ``i - 1``. ``progress`` is the index of the last node reached (``-1``: none).
 
+Arm branches (additions to §3.2.3 for redundant arms): most segments after the first
+constrained node are straight moves that keep the arm branch (elbow side, wrist turn) of the
+goal before them, so a goal that led nowhere has neighbours in joint space that lead nowhere
+for the same reason; with ``branch_radius`` they are not tried again. A branch that reaches a
+joint limit three nodes later is chosen at the first constrained node (learned
+bottle-in-crate: the last wrist joint at its limit at the grasp, the carry turns it further);
+with ``branch_lookahead`` its goals are handed best first by how far their branch tracks the
+later nodes' poses (:meth:`GraphPlanner._branch_scores`).
+
 Failures are results, never exceptions: ``reason`` is ``"solved"``, ``"timeout"``,
 ``"empty_goal_set"`` (no goal found for a node: some node or arc constraint was never reached
 in any goal-sampling attempt, neither at the sampled configuration nor after projection — a
@@ -88,7 +97,7 @@ from pbd.planning._goals import ConstraintStats, GoalSampler, GoalSet
 from pbd.planning._ompl import solve_ompl
 from pbd.planning._problem import ConstrainedProblem, task_space_resolution
 from pbd.planning._state import FrameResolver
-from pbd.planning._steer import task_space_steer
+from pbd.planning._steer import task_space_steer, task_space_track
 from pbd.spatial import invert_transform
 
 
@@ -214,6 +223,20 @@ class GraphPlanner:
         turned the empty goal sets at the cup's release n10 into time-outs (37 of 40 either
         way, median 22.2 s against 21.2 s: the bottle's pick n4 gets 70 more constraints) and
         bottle-in-crate succeeded in 5 of 12 runs (7 of 12 without).
+    branch_radius : float
+        When the search backtracks from a node, the goals of the node before it within this
+        joint distance (rad, largest joint difference) of the goal it abandons there are
+        dropped, and so are such goals sampled there later while its start stays the same:
+        neighbours on the same arm branch fail the same way (0: off).
+    branch_lookahead : int
+        At the first constrained node, goals are handed best first by how many of the next
+        this many nodes their arm branch reaches straight (:meth:`_branch_scores`), then by
+        joint-limit margin (0: off).
+    quick_goals, quick_time : int, float
+        With ``quick_goals`` > 0, a node's goal sampling first stops at that many goals and
+        its segment gets ``quick_time`` s; only when that fails are the full ``max_goals`` /
+        ``goal_time`` sampled and ``segment_time`` spent (most segments of a learned model
+        end at the first goal they try: 132 of 144 on pour-in).
     time_limit : float
         Overall limit, s (thesis: 30 s).
     max_segment_attempts : int
@@ -281,6 +304,10 @@ class GraphPlanner:
         steer: bool = True,
         align_goals: int = 4,
         grasp_invariants: bool = False,
+        branch_radius: float = 0.0,
+        branch_lookahead: int = 0,
+        quick_goals: int = 0,
+        quick_time: float = 1.0,
     ):
         if backend not in ("cbirrt", "ompl"):
             raise ValueError(f"backend must be 'cbirrt' or 'ompl', got {backend!r}")
@@ -322,6 +349,10 @@ class GraphPlanner:
         self.steer = bool(steer)
         self.align_goals = int(align_goals)
         self.grasp_invariants = bool(grasp_invariants)
+        self.branch_radius = float(branch_radius)
+        self.branch_lookahead = int(branch_lookahead)
+        self.quick_goals = int(quick_goals)
+        self.quick_time = float(quick_time)
 
     def _compile(
         self, constraints: Sequence, resolver: FrameResolver | None = None, skip=frozenset()
@@ -572,6 +603,31 @@ class GraphPlanner:
             if at >= deep[0]:
                 deep = (at, why)
 
+        # Per level, the goals reached there that led nowhere (since its start last changed).
+        abandoned: list[list[NDArray[np.float64]]] = [[] for _ in range(n)]
+        # Per level: a quick round was sampled from its current start; its goals are those.
+        quick_spent = [False] * n
+        quick = [False] * n
+
+        def unlike(level: int, goals: NDArray[np.float64]) -> NDArray[np.float64]:
+            # Neighbours in joint space of a goal that led nowhere (the same arm branch, the
+            # same tip poses within the regions) fail the same way: on learned
+            # bottle-in-crate, retried, they did every time.
+            if self.branch_radius <= 0 or not abandoned[level] or goals.shape[0] == 0:
+                return goals
+            A = np.stack(abandoned[level])
+            d = np.abs(goals[:, None, :] - A[None]).max(axis=2).min(axis=1)
+            return goals[d > self.branch_radius]
+
+        def back(at: int) -> int:
+            # Backtrack from ``at``: the goal reached at ``at - 1`` is abandoned.
+            prev = at - 1
+            if prev >= 0 and reached[prev] is not None:
+                abandoned[prev].append(reached[prev][0])  # type: ignore[index]
+                if remaining[prev] is not None:
+                    remaining[prev] = unlike(prev, remaining[prev])  # type: ignore[arg-type]
+            return prev
+
         timed_out = False
         unsupported = False
         while 0 <= level < n:
@@ -609,14 +665,18 @@ class GraphPlanner:
                     )
                     left = self.time_limit - (time.perf_counter() - t0)
                     budget = min(self.goal_time, left)
+                    first_try = self.quick_goals > 0 and not quick_spent[level]
                     gs = sampler.sample(
                         q0,
                         rng,
-                        max_goals=self.max_goals,
+                        max_goals=self.quick_goals if first_try else self.max_goals,
                         time_limit=budget,
-                        min_goals=self.min_goals,
+                        min_goals=None if first_try else self.min_goals,
                         min_goals_after=self.min_goals_after,
                     )
+                    quick_spent[level] = first_try
+                    # (a quick round that ran the whole goal time was a full one)
+                    quick[level] = first_try and gs.goals.shape[0] >= self.quick_goals
                     add_stats(gs)
                     if gs.empty and budget < self.goal_time:
                         # Cut short by the overall limit: no evidence about the node (a
@@ -646,9 +706,9 @@ class GraphPlanner:
                         rounds[level] = 0
                         # Backtrack: another goal of the previous node may make this one
                         # feasible.
-                        level -= 1
+                        level = back(level)
                         continue
-                    kept = lookahead(level, gs.goals)
+                    kept = lookahead(level, unlike(level, gs.goals))
                     if self.nearest_goals_first and kept.shape[0] > 1:
                         # The segment planner tries the first goals straight: the nearest
                         # are the likeliest on the start's IK branch (goal sampling seeds
@@ -659,8 +719,14 @@ class GraphPlanner:
                         # Goals on the start's arm branch first: the same tip poses reached
                         # straight from here (GoalSampler.aligned), which the segment's
                         # straight try follows.
-                        al = sampler.aligned(q0, kept, rng, limit=self.align_goals)
+                        al = unlike(level, sampler.aligned(q0, kept, rng, limit=self.align_goals))
                         kept = np.concatenate([al, kept])
+                    if level == lead and self.branch_lookahead > 0 and kept.shape[0] > 1:
+                        # The arm branch chosen here is kept by the straight moves after it.
+                        score = self._branch_scores(
+                            order, nodes, level, reached, base, kept, sel, rng
+                        )
+                        kept = kept[np.argsort(-score, kind="stable")]
                     remaining[level] = kept
                     attempts[level] = 0
             goals = remaining[level]
@@ -671,7 +737,7 @@ class GraphPlanner:
                 if level <= lead and nodes[level].constraints:
                     # Nothing to backtrack to: new goals for the first constrained node.
                     continue
-                level -= 1
+                level = back(level)
                 continue
             attempts[level] += 1
             _, arc_cc, _, free, far, sel = compiled[level]  # type: ignore[misc]
@@ -687,9 +753,14 @@ class GraphPlanner:
                 arc_cc = CompiledConstraints(
                     keep, arc_cc.resolver, self.joint_names, self.state_factory
                 )
-            budget = min(self.segment_time, self.time_limit - (time.perf_counter() - t0))
+            budget = self.quick_time if quick[level] else self.segment_time
+            budget = min(budget, self.time_limit - (time.perf_counter() - t0))
             res = self._segment(arc_cc, q0, goals, max(budget, 0.0), rng, free, far, idx)
             if not res.success:
+                if quick[level]:
+                    # The quick round's goals were not reached at once: a full round.
+                    quick[level] = False
+                    remaining[level] = None
                 continue
             gi = res.goal_index if res.goal_index >= 0 else 0
             full = np.stack([_full(q0, idx, x) for x in res.path])
@@ -701,6 +772,8 @@ class GraphPlanner:
             # The next node samples its goals from this new configuration.
             if level + 1 < n:
                 remaining[level + 1] = None
+                abandoned[level + 1] = []
+                quick_spent[level + 1] = False
             if level > progress:
                 progress = level
                 best = tuple(r[1] for r in reached[: level + 1] if r is not None)
@@ -727,6 +800,113 @@ class GraphPlanner:
             tuple(order),
             tuple(sorted(relaxed)),
         )
+
+    def _branch_scores(
+        self,
+        order: Sequence[str],
+        nodes: Sequence,
+        level: int,
+        reached: Sequence,
+        base: PlanContext,
+        goals: NDArray[np.float64],
+        sel: Sequence[int],
+        rng: np.random.Generator,
+    ) -> NDArray[np.float64]:
+        """How many of the next ``branch_lookahead`` nodes each goal's arm branch reaches.
+
+        The straight moves after the first constrained node keep the arm branch of its goal
+        (task-space steer, goals re-solved on the start's branch), and a branch that meets a
+        joint limit on the way fails every later segment there (learned bottle-in-crate:
+        ``right_iiwa_joint_7`` near its limit at the grasp; the carry turns it further).
+        For each later node one pose of the level's tips is sampled, from the node's
+        constraints on frames no earlier goal moves except through the hand (the robot's, an
+        object held then, the scene's: not a start frame, not an object put down) with the
+        first goal taken as every earlier node's; for another goal, the pose of a tip whose
+        arm holds an object there is corrected by the goal's different grasp (the object stays
+        rigid with the tip). From each goal the tips are then tracked straight through those
+        poses with the least joint motion (:func:`~pbd.planning.task_space_track`) until
+        one is missed by more than 5 mm / 3 deg. Returns per goal ``(n,)`` the number reached
+        plus a quarter of the smallest joint-limit margin (rad, at most 3) along the tracked
+        way when it reached one: more nodes first, then the wider margin.
+        """
+        n = len(order)
+        level_of = {nid: i for i, nid in enumerate(order)}
+        grasped = {gr.object for gr in self.grasps}
+        chains = [self.chains[k] for k in sel]
+        tips = [self.tips[k] for k in sel]
+        idx = self._joints_of(sel)
+        after = list(reached)
+        for k in range(level, n):
+            after[k] = (goals[0], None)
+        reps = []  # (level, tip poses (T, 4, 4) at the first goal's grasp)
+        for k in range(level + 1, min(n, level + 1 + self.branch_lookahead)):
+            try:
+                r = self._context(order, k, after, base).resolver
+
+                def fixed(f: str, r: FrameResolver = r) -> bool:
+                    if f in self.start_frames:
+                        return False
+                    return r.depends_on_q(f) or f.split("/", 1)[0] not in grasped
+
+                cs = [
+                    c
+                    for c in nodes[k].constraints
+                    if c.active
+                    and all(fixed(f) for f in c.frames)
+                    and any(r.depends_on_q(f) for f in c.frames)
+                ]
+                if not cs:
+                    continue
+                cc = self._compile(cs, r)
+            except PbdError:
+                continue
+            sampler = GoalSampler(
+                cc, [], r.kin, chains, tips, self.lower, self.upper, tol=self.tol
+            )
+            gs = sampler.sample(goals[0], rng, max_goals=1, time_limit=0.3)
+            if gs.goals.shape[0]:
+                reps.append((k, r.poses(tips, gs.goals[:1])[0]))
+        score = np.zeros(goals.shape[0], dtype=np.float64)
+        if not reps:
+            return score
+        lo, hi = self.lower[idx], self.upper[idx]
+        r0 = self.resolver
+        # Per level, whether each tip's arm holds an object (rigid with the tip) there.
+        holds = np.array(
+            [
+                [
+                    any(
+                        level_of.get(gr.pick, n) < k <= level_of.get(gr.place, n)
+                        and gr.frame.split("/", 1)[0] == c
+                        for gr in self.grasps
+                    )
+                    for c in chains
+                ]
+                for k, _ in reps
+            ]
+        )
+        P = r0.poses(tips, goals)  # (n, T, 4, 4)
+        inv0 = np.stack([invert_transform(T) for T in P[0]])
+        track = task_space_track(r0, tips, idx, self.lower, self.upper, null_gain=0.0)
+        for i, q in enumerate(goals):
+            cur = q
+            margin = np.inf
+            for j, (_, T_rep) in enumerate(reps):
+                target = np.where(holds[j][:, None, None], T_rep @ inv0 @ P[i], T_rep)
+                W = track(cur, target)
+                Pc = r0.poses(tips, W[-1:])[0]
+                dp = np.linalg.norm(Pc[:, :3, 3] - target[:, :3, 3], axis=1).max()
+                c = (np.einsum("tij,tij->t", Pc[:, :3, :3], target[:, :3, :3]) - 1.0) / 2.0
+                if dp > 5e-3 or np.arccos(np.clip(c, -1.0, 1.0)).max() > np.deg2rad(3.0):
+                    break
+                score[i] += 1
+                cur = W[-1]
+                X = np.vstack([q[idx], W[:, idx]])
+                margin = min(margin, float(np.minimum(X - lo, hi - X).min()))
+            if score[i] > 0:
+                # Among branches that reach as far, the one furthest from its joint limits.
+                score[i] += min(margin, 3.0) / 4.0
+        return score
 
     def _grasp_invariants(
         self, order: Sequence[str], nodes: Sequence, arcs_in: Sequence

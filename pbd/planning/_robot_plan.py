@@ -644,8 +644,8 @@ def plan_in_scene(
     seed: int = 0,
     time_limit: float = 30.0,
     goal_time: float = 2.0,
-    segment_time: float = 10.0,
-    max_segment_attempts: int = 3,
+    segment_time: float = 5.0,
+    max_segment_attempts: int = 1,
     max_goals: int = 20,
     backend: str = "cbirrt",
     joint_speed: float = 0.5,
@@ -656,6 +656,9 @@ def plan_in_scene(
     min_goals_after: float = 0.5,
     steer: bool = True,
     grasp_invariants: bool = True,
+    branch_radius: float = 0.5,
+    branch_lookahead: int = 4,
+    quick_goals: int = 0,
 ) -> ScenePlan:
     """Plan ``graph`` for ``robot`` in ``scene`` (module docstring); failures are results.
 
@@ -669,7 +672,10 @@ def plan_in_scene(
     time_limit : float
         Overall planning limit, s (thesis: 30 s).
     goal_time, segment_time, max_segment_attempts, max_goals
-        Goal-sampling and segment budgets (:class:`GraphPlanner`).
+        Goal-sampling and segment budgets (:class:`GraphPlanner`). One 5 s attempt per
+        segment, then backtracking: a repeated attempt at the same goals never succeeded
+        (0 of 32 on learned pour-in and bottle-in-crate), and successful random searches took
+        at most 4.9 s (49 of them).
     backend : {"cbirrt", "ompl"}
     joint_speed : float
         Largest joint speed of the timed plan, rad/s.
@@ -691,6 +697,11 @@ def plan_in_scene(
         ``grasp_invariants``): learned pour-in in ``make demo``'s fresh scene (seed 0) planned
         all 11 subgoals in 21.5 s with them and found no goal at n10 without; in its
         demonstrated scenes (seeds 0-39) 37 of 40 either way.
+    branch_radius, branch_lookahead, quick_goals
+        Arm-branch handling and quick goal rounds (:class:`GraphPlanner`): on learned
+        bottle-in-crate (12 demonstrated-scene runs) the radius and the lookahead at the
+        pre-grasp took success from 7 to 9; quick rounds of 4 goals cut pour-in's median
+        from 21.7 s to 13.6 s but succeeded in 17 of 20 runs against 19, so they are off.
     held_gap : float, optional
         Keep carried objects this far (m) off what they stood on at the start
         (:class:`HeldClearance`); None (default) lets them touch it, as
@@ -750,6 +761,9 @@ def plan_in_scene(
         settle=settler,
         steer=steer,
         grasp_invariants=grasp_invariants,
+        branch_radius=branch_radius,
+        branch_lookahead=branch_lookahead,
+        quick_goals=quick_goals,
     )
     res = planner.plan(mapping.graph, q_start, rng=seed)
     paths = [sg.path for sg in res.segments] or [q_start[None]]

@@ -88,7 +88,8 @@ def task_space_track(
     -------
     callable
         ``track(qa (dof,), qb (dof,))`` -> waypoints ``(k, dof)`` after ``qa``. Waypoints are
-        not checked against constraints or collisions.
+        not checked against constraints or collisions. ``qb`` may also be the tips' target
+        poses ``(len(tips), 4, 4)`` (world frame, m); there is no null-space pull then.
     """
     tips = tuple(tips)
     idx = np.asarray(joints, dtype=np.intp)
@@ -99,7 +100,14 @@ def task_space_track(
     def track(qa: NDArray[np.float64], qb: NDArray[np.float64]) -> NDArray[np.float64]:
         qa = np.asarray(qa, dtype=np.float64)
         qb = np.asarray(qb, dtype=np.float64)
-        P = resolver.poses(tips, np.stack([qa, qb]))  # (2, T, 4, 4)
+        if qb.ndim == 3:
+            # Tip poses (T, 4, 4) to go to: no configuration to pull towards.
+            if qb.shape != (T, 4, 4):
+                raise ValueError(f"target poses must have shape ({T}, 4, 4), got {qb.shape}")
+            P = np.stack([resolver.poses(tips, qa[None])[0], qb])
+            qb = qa
+        else:
+            P = resolver.poses(tips, np.stack([qa, qb]))  # (2, T, 4, 4)
         p0, p1 = P[0, :, :3, 3], P[1, :, :3, 3]
         R0, R1 = P[0, :, :3, :3], P[1, :, :3, :3]
         r01 = _rotvec(R1 @ np.swapaxes(R0, -1, -2))  # world-frame rotation R1 R0^T

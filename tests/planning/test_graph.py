@@ -326,3 +326,114 @@ def test_goals_resolved_on_the_start_branch_are_handed_first(albert, monkeypatch
 def test_min_goals_after_is_a_fraction(albert):
     with pytest.raises(ValueError, match="min_goals_after"):
         _planner(albert, min_goals_after=1.5)
+
+
+@pytest.mark.parametrize("radius", [0.0, 0.4])
+def test_backtracking_drops_goals_near_the_abandoned_one(albert, monkeypatch, radius):
+    # Every segment into n2 fails, so the search backtracks to n1 and plans to its next goal.
+    # With branch_radius, the goals left at n1 within that joint distance of the goal just
+    # abandoned are not tried: neighbours on the same arm branch lead nowhere either.
+    import pbd.planning._graph as graph_mod
+    from pbd.planning._cbirrt import PlannerResult
+
+    n1_calls, reached = [], []
+    seg = graph_mod.GraphPlanner._segment
+
+    def spy(self, arc, q0, goals, *a, **kw):
+        if arc.m:  # the arc into n2 (the first segment, from home, has no constraints)
+            return PlannerResult(False, np.zeros((0, q0.size)), 0.0, "timeout", "cbirrt")
+        n1_calls.append((list(reached), goals.copy()))
+        res = seg(self, arc, q0, goals, *a, **kw)
+        if res.success:
+            reached.append(goals[res.goal_index if res.goal_index >= 0 else 0])
+        return res
+
+    monkeypatch.setattr(graph_mod.GraphPlanner, "_segment", spy)
+    robot, _, planner = _planner(
+        albert, max_goals=8, max_segment_attempts=1, branch_radius=radius, time_limit=20.0
+    )
+    res = planner.plan(_graph(), robot.home, rng=3)
+    assert not res.success and res.progress == 0
+    assert len(reached) >= 2
+    # Every goal handed at n1 after a backtrack against the goals abandoned there before
+    # (n1 has the robot's start before it, so they stay abandoned; fresh samples included).
+    near = [
+        np.abs(G[:, None] - np.stack(before)[None]).max(axis=2).min()
+        for before, G in n1_calls
+        if before and G.shape[0]
+    ]
+    assert len(near) >= 2
+    if radius:
+        assert min(near) > radius
+    else:
+        assert min(near) <= 0.4  # the control: neighbours are tried without the radius
+
+
+def test_branch_lookahead_hands_the_goals_whose_branch_goes_furthest(albert, monkeypatch):
+    # With branch_lookahead, the first node's goals are scored by how many later nodes their
+    # arm branch reaches straight (then by joint-limit margin) and handed best first. A
+    # branch whose joint cannot turn as the carry needs (the arm's first joint pinned)
+    # scores 0.
+    import pbd.planning._graph as graph_mod
+
+    scored, handed = [], []
+    score_fn, seg = graph_mod.GraphPlanner._branch_scores, graph_mod.GraphPlanner._segment
+
+    def spy_scores(self, *args):
+        out = score_fn(self, *args)
+        scored.append((args, out.copy()))
+        return out
+
+    def spy_segment(self, arc, q0, goals, *a, **kw):
+        handed.append(goals.copy())
+        return seg(self, arc, q0, goals, *a, **kw)
+
+    monkeypatch.setattr(graph_mod.GraphPlanner, "_branch_scores", spy_scores)
+    monkeypatch.setattr(graph_mod.GraphPlanner, "_segment", spy_segment)
+    robot, _, planner = _planner(albert, branch_lookahead=1, max_goals=8)
+    res = planner.plan(_graph(), robot.home, rng=0)
+    assert res.success, res.reason
+    assert len(scored) == 1  # at the first constrained node only
+    args, score = scored[0]
+    goals = args[5]
+    assert goals.shape[0] >= 2
+    assert 1 < score.max() < 2  # n2's pose reached on some branch (+ margin / 4)
+    # The segment into n1 gets the goals best first.
+    first = next(G for G in handed if G.shape[0] > 1)
+    np.testing.assert_array_equal(first, goals[np.argsort(-score, kind="stable")])
+    # Pin the joint that turns the arm towards n2 at the first goal's value: no branch of
+    # that goal reaches n2 any more.
+    j = robot.arms["right"][0]
+    k = int(np.argmax(score))
+    planner.lower = planner.lower.copy()
+    planner.upper = planner.upper.copy()
+    planner.lower[j], planner.upper[j] = goals[k, j] - 1e-3, goals[k, j] + 1e-3
+    assert score_fn(planner, *args[:-1], np.random.default_rng(0))[k] == 0
+
+
+def test_quick_goals_then_a_full_round_when_they_fail(albert, monkeypatch):
+    # quick_goals: each node first samples that many goals and gives its segment quick_time;
+    # a segment that fails then gets a full goal round (max_goals) and segment_time.
+    import pbd.planning._graph as graph_mod
+    from pbd.planning._cbirrt import PlannerResult
+
+    asked, budgets = [], []
+    sample, seg = graph_mod.GoalSampler.sample, graph_mod.GraphPlanner._segment
+
+    def spy_sample(self, q0, rng, **kw):
+        asked.append(kw["max_goals"])
+        return sample(self, q0, rng, **kw)
+
+    def spy_segment(self, arc, q0, goals, time_limit, *a, **kw):
+        budgets.append((bool(arc.m), time_limit))
+        if arc.m and time_limit <= 0.5 + 1e-9:  # the quick try into n2 fails
+            return PlannerResult(False, np.zeros((0, q0.size)), 0.0, "timeout", "cbirrt")
+        return seg(self, arc, q0, goals, time_limit, *a, **kw)
+
+    monkeypatch.setattr(graph_mod.GoalSampler, "sample", spy_sample)
+    monkeypatch.setattr(graph_mod.GraphPlanner, "_segment", spy_segment)
+    robot, _, planner = _planner(albert, quick_goals=2, quick_time=0.5, max_goals=6)
+    res = planner.plan(_graph(), robot.home, rng=0)
+    assert res.success, res.reason
+    assert asked == [2, 2, 6]  # n1 quick (solved), n2 quick (failed), n2 full
+    assert [b for _, b in budgets] == [0.5, 0.5, 10.0]

@@ -168,3 +168,17 @@ def test_null_space_walk_swings_the_arm_with_the_tip_in_place(carry):
         resolver, [tcp], arm, robot.lower, robot.upper, qb, lambda x: False, rng, max_steps=5
     )
     assert never is None
+
+
+def test_track_goes_to_target_poses(carry):
+    # ``track(qa, poses)``: the tip tracked straight to given world poses (no configuration
+    # to pull towards), the same end as tracking to a configuration with those tip poses.
+    robot, resolver, tcp, arm, qa, qb, _ = carry
+    track = task_space_track(resolver, [tcp], arm, robot.lower, robot.upper, null_gain=0.0)
+    target = resolver.poses([tcp], qb[None])[0]  # (1, 4, 4)
+    W = track(qa, target)
+    np.testing.assert_allclose(W, track(qa, qb), atol=1e-9)
+    end = resolver.poses([tcp], W[-1:])[0, 0]
+    assert np.linalg.norm(end[:3, 3] - target[0, :3, 3]) < 1e-3
+    with pytest.raises(ValueError, match="target poses"):
+        track(qa, np.repeat(target, 2, axis=0))
