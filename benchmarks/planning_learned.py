@@ -311,7 +311,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument(
         "--branch-radius",
         type=float,
-        help="on backtracking, drop goals this close (rad) to the abandoned one (default: the stage's)",
+        help="on backtracking, drop goals this close (rad) to the abandoned one",
     )
     ap.add_argument(
         "--branch-lookahead",

@@ -860,9 +860,7 @@ class GraphPlanner:
                 cc = self._compile(cs, r)
             except PbdError:
                 continue
-            sampler = GoalSampler(
-                cc, [], r.kin, chains, tips, self.lower, self.upper, tol=self.tol
-            )
+            sampler = GoalSampler(cc, [], r.kin, chains, tips, self.lower, self.upper, tol=self.tol)
             gs = sampler.sample(goals[0], rng, max_goals=1, time_limit=0.3)
             if gs.goals.shape[0]:
                 reps.append((k, r.poses(tips, gs.goals[:1])[0]))
@@ -871,20 +869,29 @@ class GraphPlanner:
             return score
         lo, hi = self.lower[idx], self.upper[idx]
         r0 = self.resolver
-        # Per level, whether each tip's arm holds an object (rigid with the tip) there.
+        # Per level, whether each tip's arm holds an object (rigid with the tip) there: the
+        # grasp frame moves with the arm's joints.
+        kin = r0.kin
+        J = {
+            gr.frame: np.abs(r0.jacobians([gr.frame], goals[0])[1][0])
+            for gr in self.grasps
+            if r0.depends_on_q(gr.frame)
+        }
         holds = np.array(
             [
                 [
                     any(
                         level_of.get(gr.pick, n) < k <= level_of.get(gr.place, n)
-                        and gr.frame.split("/", 1)[0] == c
+                        and gr.frame in J
+                        and J[gr.frame][:, np.asarray(kin.chains[c], dtype=np.intp)].max() > 1e-12
                         for gr in self.grasps
                     )
                     for c in chains
                 ]
                 for k, _ in reps
-            ]
-        )
+            ],
+            dtype=bool,
+        ).reshape(len(reps), len(chains))
         P = r0.poses(tips, goals)  # (n, T, 4, 4)
         inv0 = np.stack([invert_transform(T) for T in P[0]])
         track = task_space_track(r0, tips, idx, self.lower, self.upper, null_gain=0.0)
