@@ -5,7 +5,8 @@ Usage::
     python benchmarks/planning_learned.py [--tasks pour_in bottle_in_crate grasp_pringles]
         [--seeds 100] [--seed-start 0] [--time-limit 30] [--backend cbirrt] [--no-path-check]
         [--scenes sampled|demonstrated] [--replay] [--min-goals-after F] [--segment-time S]
-        [--segment-attempts N] [--branch-radius R] [--no-steer]
+        [--segment-attempts N] [--branch-radius R] [--branch-lookahead N]
+        [--quick-goals N] [--no-detour] [--no-steer]
         [--out benchmarks/out/planning_learned.csv]
         [--runs-out benchmarks/out/planning_learned_runs.csv]
         [--stats-out benchmarks/out/planning_learned_constraints.csv]
@@ -139,6 +140,7 @@ def run_task(
     branch_radius: float | None = None,
     branch_lookahead: int | None = None,
     quick_goals: int | None = None,
+    detour: bool | None = None,
 ) -> tuple[list[dict], dict[str, list[int]]] | None:
     """Runs of one task's model over ``seeds``; None when the model or task file is missing.
 
@@ -195,6 +197,8 @@ def run_task(
                 kw["branch_lookahead"] = branch_lookahead
             if quick_goals is not None:
                 kw["quick_goals"] = quick_goals
+            if detour is not None:
+                kw["detour"] = detour
             if not steer:
                 kw["steer"] = False
             sp = plan_in_scene(
@@ -323,6 +327,7 @@ def main(argv: list[str] | None = None) -> int:
         type=int,
         help="first sample this many goals per node and try them for 1 s (0: off)",
     )
+    ap.add_argument("--no-detour", action="store_true", help="no level-then-vertical straight try")
     ap.add_argument("--no-steer", action="store_true", help="straight tries in joint space only")
     ap.add_argument("--models", type=Path, default=Path("models"))
     ap.add_argument("--out", type=Path, default=Path("benchmarks/out/planning_learned.csv"))
@@ -353,6 +358,7 @@ def main(argv: list[str] | None = None) -> int:
             branch_radius=args.branch_radius,
             branch_lookahead=args.branch_lookahead,
             quick_goals=args.quick_goals,
+            detour=False if args.no_detour else None,
         )
         if out is None:
             continue

@@ -346,12 +346,15 @@ class CBiRRT:
             if time.perf_counter() - t0 >= time_limit:
                 break
             if p.steer is not None:
-                # Along the problem's waypoints first (e.g. the hand straight in task space).
-                ia = self._follow(ta, p.steer(p.start, tb.Q[r]), 2 * steps)
-                if ia is not None:
-                    out = finish(ta, ia, tb, r)
-                    if out is not None:
-                        return out
+                # Along the problem's waypoints first (e.g. the hand straight in task space;
+                # a steer may offer several ways, tried in order).
+                ways = p.steer(p.start, tb.Q[r])
+                for W in ways if isinstance(ways, list) else [ways]:
+                    ia = self._follow(ta, W, 2 * steps)
+                    if ia is not None:
+                        out = finish(ta, ia, tb, r)
+                        if out is not None:
+                            return out
             ia, reached = self.extend(ta, 0, tb.Q[r], max_steps=2 * steps)
             if reached:
                 out = finish(ta, ia, tb, r)

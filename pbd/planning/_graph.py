@@ -213,6 +213,10 @@ class GraphPlanner:
     steer : bool
         CBiRRT's straight tries first follow the moving arms' tips along straight lines in
         task space (:func:`~pbd.planning.task_space_steer`), then the joint-space line.
+    detour : bool
+        With ``steer``, a second straight try per goal: level first and vertically last
+        when the goal is lower, vertically first when it is higher
+        (:func:`~pbd.planning.task_space_steer` ``detour``).
     align_goals : int
         With ``steer``: the nearest this many goals of a node are also re-solved on the
         start's arm branch (their tip poses tracked straight from the start,
@@ -308,6 +312,7 @@ class GraphPlanner:
         branch_lookahead: int = 0,
         quick_goals: int = 0,
         quick_time: float = 1.0,
+        detour: bool = False,
     ):
         if backend not in ("cbirrt", "ompl"):
             raise ValueError(f"backend must be 'cbirrt' or 'ompl', got {backend!r}")
@@ -353,6 +358,7 @@ class GraphPlanner:
         self.branch_lookahead = int(branch_lookahead)
         self.quick_goals = int(quick_goals)
         self.quick_time = float(quick_time)
+        self.detour = bool(detour)
 
     def _compile(
         self, constraints: Sequence, resolver: FrameResolver | None = None, skip=frozenset()
@@ -434,7 +440,9 @@ class GraphPlanner:
         if self.steer:
             tips = self._tips_moved(idx)
             if tips:
-                steer = task_space_steer(arc.resolver, tips, idx, self.lower, self.upper)
+                steer = task_space_steer(
+                    arc.resolver, tips, idx, self.lower, self.upper, detour=self.detour
+                )
         problem = ConstrainedProblem.from_constraints(
             arc,
             self.lower,

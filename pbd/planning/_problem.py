@@ -79,7 +79,8 @@ class ConstrainedProblem:
         unprojected, so a long random descent on it is wasted.
     steer : callable ``(xa, xb) -> (k, d)``, optional
         Waypoints from ``xa`` to ``xb`` (ending with ``xb``) for the planner's straight tries
-        to follow instead of the joint-space line, e.g. :func:`~pbd.planning.task_space_steer`.
+        to follow instead of the joint-space line, e.g. :func:`~pbd.planning.task_space_steer`;
+        or a list of such arrays, tried in order.
     """
 
     lower: Vector
@@ -215,7 +216,7 @@ class ConstrainedProblem:
         collision_free, too_far : callables on full configurations ``(dof,)``.
         resolution : float
             Joint-space resolution (rad): the default ``too_far`` and OMPL's geodesic step.
-        steer : callable ``(qa, qb) -> (k, dof)``, optional
+        steer : callable ``(qa, qb) -> (k, dof)`` or a list of them, optional
             Waypoints between full configurations (:func:`~pbd.planning.task_space_steer`).
         """
         lower = np.asarray(lower, dtype=np.float64)
@@ -274,7 +275,11 @@ class ConstrainedProblem:
             quick.rng = np.random.default_rng(seed + 1)
 
         far = None if too_far is None else (lambda a, b: bool(too_far(full(a), full(b))))
-        way = None if steer is None else (lambda a, b: steer(full(a), full(b))[:, idx])
+
+        def way(a: Vector, b: Vector) -> NDArray[np.float64] | list[NDArray[np.float64]]:
+            W = steer(full(a), full(b))  # type: ignore[misc]
+            return [w[:, idx] for w in W] if isinstance(W, list) else W[:, idx]
+
         return cls(
             lower=lower[idx],
             upper=upper[idx],
@@ -292,7 +297,7 @@ class ConstrainedProblem:
             full=full,
             reseed=reseed,
             project_sample=project_sample,
-            steer=way,
+            steer=None if steer is None else way,
         )
 
 

@@ -659,6 +659,7 @@ def plan_in_scene(
     branch_radius: float = 0.5,
     branch_lookahead: int = 4,
     quick_goals: int = 0,
+    detour: bool = True,
 ) -> ScenePlan:
     """Plan ``graph`` for ``robot`` in ``scene`` (module docstring); failures are results.
 
@@ -702,6 +703,12 @@ def plan_in_scene(
         bottle-in-crate (12 demonstrated-scene runs) the radius and the lookahead at the
         pre-grasp took success from 7 to 9; quick rounds of 4 goals cut pour-in's median
         from 21.7 s to 13.6 s but succeeded in 17 of 20 runs against 19, so they are off.
+    detour : bool
+        A second straight try per goal, level first and vertically last going down (and the
+        reverse going up) (:class:`GraphPlanner` ``detour``): on learned bottle-in-crate the
+        steps above a crate pocket were up to 22 mm off its axis (the learned region there
+        also holds the end of the carry) and the straight line into the pocket clipped its
+        rim; with it, 20 of 24 demonstrated-scene runs succeeded against 13 of 24.
     held_gap : float, optional
         Keep carried objects this far (m) off what they stood on at the start
         (:class:`HeldClearance`); None (default) lets them touch it, as
@@ -764,6 +771,7 @@ def plan_in_scene(
         branch_radius=branch_radius,
         branch_lookahead=branch_lookahead,
         quick_goals=quick_goals,
+        detour=detour,
     )
     res = planner.plan(mapping.graph, q_start, rng=seed)
     paths = [sg.path for sg in res.segments] or [q_start[None]]

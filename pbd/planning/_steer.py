@@ -159,11 +159,19 @@ def task_space_steer(
     joints: ArrayLike,
     lower: ArrayLike,
     upper: ArrayLike,
+    *,
+    detour: bool = False,
     **kwargs,
 ) -> SteerFn:
     """``steer(qa, qb) -> W (k, dof)``: :func:`task_space_track` waypoints ending with
     ``qb`` itself (in place of the last tracked one, which has the tips at ``qb``'s poses
     within the tracking error).
+
+    With ``detour``, ``steer`` returns a list of two waypoint arrays to try in order: the
+    straight line, then a dog-leg that moves the tips level first and vertically last when
+    ``qb`` is lower (over the goal, then down: into a crate pocket whose rim the straight
+    line clips) or vertically first when it is higher (out, then over), the orientation
+    turning on the first leg.
 
     Parameters are those of :func:`task_space_track` (``final_iterations`` is unused: the
     last tracked waypoint is replaced). Waypoints are not checked against constraints or
@@ -171,11 +179,25 @@ def task_space_steer(
     """
     kwargs["final_iterations"] = 0
     track = task_space_track(resolver, tips, joints, lower, upper, **kwargs)
+    tips = tuple(tips)
 
-    def steer(qa: NDArray[np.float64], qb: NDArray[np.float64]) -> NDArray[np.float64]:
+    def straight(qa: NDArray[np.float64], qb: NDArray[np.float64]) -> NDArray[np.float64]:
         W = track(qa, qb)
         W[-1] = np.asarray(qb, dtype=np.float64)
         return W
+
+    if not detour:
+        return straight
+
+    def steer(qa: NDArray[np.float64], qb: NDArray[np.float64]) -> list[NDArray[np.float64]]:
+        P = resolver.poses(tips, np.stack([qa, qb]))  # (2, T, 4, 4)
+        via = P[1].copy()
+        down = P[1, :, 2, 3] < P[0, :, 2, 3]
+        # Lower goal: level at the start's height first; higher: straight up first.
+        via[:, 2, 3] = np.where(down, P[0, :, 2, 3], P[1, :, 2, 3])
+        via[~down, :2, 3] = P[0, ~down, :2, 3]
+        W1 = track(qa, via)
+        return [straight(qa, qb), np.vstack([W1, straight(W1[-1], qb)])]
 
     return steer
 

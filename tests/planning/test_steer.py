@@ -182,3 +182,41 @@ def test_track_goes_to_target_poses(carry):
     assert np.linalg.norm(end[:3, 3] - target[0, :3, 3]) < 1e-3
     with pytest.raises(ValueError, match="target poses"):
         track(qa, np.repeat(target, 2, axis=0))
+
+
+@pytest.mark.parametrize("down", [True, False])
+def test_detour_goes_level_then_down_or_up_then_level(albert, down):
+    # task_space_steer(detour=True) offers the straight line and then a dog-leg: over the goal
+    # at the start's height, then straight down (a lower goal: into a pocket whose rim the
+    # straight line clips); or straight up first, then over (a higher goal).
+    robot, kin = albert
+    resolver = FrameResolver(kin)
+    tcp = robot.arm_tips["right"]
+    arm = np.array(robot.arms["right"], dtype=np.intp)
+    T = np.eye(4)
+    T[:3, :3] = [[0, 0, 1], [0, 1, 0], [-1, 0, 0]]
+    ends = []
+    for p in ([0.8, -0.1, 1.0], [0.8, 0.1, 0.85]) if down else ([0.8, 0.1, 0.85], [0.8, -0.1, 1.0]):
+        T[:3, 3] = p
+        res = kin.ik("right", tcp, T, q_seed=robot.home if not ends else ends[0], rng=0)
+        assert res.success
+        ends.append(res.q)
+    qa, qb = ends
+    ways = task_space_steer(resolver, [tcp], arm, robot.lower, robot.upper, detour=True)(qa, qb)
+    assert isinstance(ways, list) and len(ways) == 2
+    straight, dog = ways
+    np.testing.assert_array_equal(straight[-1], qb)
+    np.testing.assert_array_equal(dog[-1], qb)
+    p = resolver.poses([tcp], np.vstack([qa, dog]))[:, 0, :3, 3]
+    pa, pb = p[0], p[-1]
+    # The corner: the goal's x, y at the start's height (down) or the start's x, y at the
+    # goal's height (up); every point lies on one of the two legs within 3 mm.
+    corner = np.array([pb[0], pb[1], pa[2]]) if down else np.array([pa[0], pa[1], pb[2]])
+
+    def off(x, a, b):
+        u = (b - a) / np.linalg.norm(b - a)
+        t = np.clip((x - a) @ u, 0, np.linalg.norm(b - a))
+        return np.linalg.norm(x - (a + np.outer(t, u)), axis=1)
+
+    assert np.minimum(off(p, pa, corner), off(p, corner, pb)).max() < 3e-3
+    assert np.linalg.norm(p - corner, axis=1).min() < 3e-3  # it does turn the corner
