@@ -6,7 +6,7 @@ Usage::
         [--seeds 100] [--seed-start 0] [--time-limit 30] [--backend cbirrt] [--no-path-check]
         [--scenes sampled|demonstrated] [--replay] [--min-goals-after F] [--segment-time S]
         [--segment-attempts N] [--branch-radius R] [--branch-lookahead N]
-        [--quick-goals N] [--no-detour] [--no-steer]
+        [--quick-goals N] [--max-goals N] [--goal-time S] [--no-detour] [--no-steer]
         [--out benchmarks/out/planning_learned.csv]
         [--runs-out benchmarks/out/planning_learned_runs.csv]
         [--stats-out benchmarks/out/planning_learned_constraints.csv]
@@ -31,8 +31,11 @@ succeeds and re-checks every planned constraint (``reason`` ``replay`` otherwise
 Outputs:
 
 * ``--runs-out``: one row per run: ``task, scenes, seed, success, planned, reason, progress,
-  failed_node, planning_time_s, collisions, violated`` (``reason`` ``path_check`` when planned
-  but the check failed; an exception is a failed run ``error:<Type>``, never an abort).
+  failed_node, planning_time_s, goal_s, segment_s, backtracks, collisions, violated, replay,
+  replay_violated`` (``goal_s``, ``segment_s``: seconds in goal rounds and segment attempts,
+  ``backtracks``: their count, from :attr:`pbd.planning.PlanResult.events`; ``reason``
+  ``path_check`` when planned but the check failed; an exception is a failed run
+  ``error:<Type>``, never an abort).
 * ``--out``: one row per task: ``task, scenes, backend, seeds, time_limit_s, runs, successes,
   success_rate, median_s, mean_s, std_s, max_s, failures`` (times over successful runs, including
   goal sampling, all segments, backtracking and densification; ``failures`` e.g.
@@ -52,7 +55,9 @@ import sys
 import tempfile
 import time
 from collections import Counter
+from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from _csvout import write_csv
@@ -83,6 +88,9 @@ RUN_FIELDS = (
     "progress",
     "failed_node",
     "planning_time_s",
+    "goal_s",
+    "segment_s",
+    "backtracks",
     "collisions",
     "first_collision",
     "violated",
@@ -131,18 +139,12 @@ def run_task(
     models: Path = Path("models"),
     scenes: str = "sampled",
     tasks_dir: Path = Path("workflows/tasks"),
-    tol: float | None = None,
     do_replay: bool = False,
-    min_goals_after: float | None = None,
-    segment_time: float | None = None,
-    steer: bool = True,
-    segment_attempts: int | None = None,
-    branch_radius: float | None = None,
-    branch_lookahead: int | None = None,
-    quick_goals: int | None = None,
-    detour: bool | None = None,
+    plan_options: Mapping[str, Any] | None = None,
 ) -> tuple[list[dict], dict[str, list[int]]] | None:
     """Runs of one task's model over ``seeds``; None when the model or task file is missing.
+
+    ``plan_options`` override :func:`pbd.planning.plan_in_scene`'s defaults (keyword: value).
 
     Returns ``(run rows, {constraint id: [success, failure]})``.
     """
@@ -184,25 +186,14 @@ def run_task(
                 sc = demos[seed % len(demos)]
             else:
                 sc = scene.sample(np.random.default_rng(seed))
-            kw = {} if tol is None else {"tol": tol}
-            if min_goals_after is not None:
-                kw["min_goals_after"] = min_goals_after
-            if segment_time is not None:
-                kw["segment_time"] = segment_time
-            if segment_attempts is not None:
-                kw["max_segment_attempts"] = segment_attempts
-            if branch_radius is not None:
-                kw["branch_radius"] = branch_radius
-            if branch_lookahead is not None:
-                kw["branch_lookahead"] = branch_lookahead
-            if quick_goals is not None:
-                kw["quick_goals"] = quick_goals
-            if detour is not None:
-                kw["detour"] = detour
-            if not steer:
-                kw["steer"] = False
             sp = plan_in_scene(
-                graph, sc, robot, seed=int(seed), time_limit=time_limit, backend=backend, **kw
+                graph,
+                sc,
+                robot,
+                seed=int(seed),
+                time_limit=time_limit,
+                backend=backend,
+                **dict(plan_options or {}),
             )
             res = sp.result
             for cid, st in res.statistics.items():
@@ -236,6 +227,10 @@ def run_task(
                 "progress": res.progress,
                 "failed_node": failed,
                 "planning_time_s": round(res.planning_time, 4),
+                # Where the time went (PlanResult.events): goal rounds, segment attempts.
+                "goal_s": round(sum(e.duration for e in res.events if e.kind == "goals"), 3),
+                "segment_s": round(sum(e.duration for e in res.events if e.kind == "segment"), 3),
+                "backtracks": sum(e.kind == "backtrack" for e in res.events),
             }
         except Exception as exc:  # noqa: BLE001 - a benchmark reports failures, it does not stop
             print(f"{task} seed {seed}: {type(exc).__name__}: {exc}", file=sys.stderr)
@@ -246,6 +241,9 @@ def run_task(
                 "progress": -1,
                 "failed_node": "",
                 "planning_time_s": round(time.perf_counter() - t0, 4),
+                "goal_s": "",
+                "segment_s": "",
+                "backtracks": "",
             }
         rows.append(row)
         print(
@@ -327,6 +325,8 @@ def main(argv: list[str] | None = None) -> int:
         type=int,
         help="first sample this many goals per node and try them for 1 s (0: off)",
     )
+    ap.add_argument("--max-goals", type=int, help="goals sampled per node and round")
+    ap.add_argument("--goal-time", type=float, help="goal sampling time per node and round, s")
     ap.add_argument("--no-detour", action="store_true", help="no level-then-vertical straight try")
     ap.add_argument("--no-steer", action="store_true", help="straight tries in joint space only")
     ap.add_argument("--models", type=Path, default=Path("models"))
@@ -339,6 +339,24 @@ def main(argv: list[str] | None = None) -> int:
     )
     args = ap.parse_args(argv)
     seeds = range(args.seed_start, args.seed_start + args.seeds)
+    # Only the options given on the command line override plan_in_scene's defaults.
+    opts = {
+        k: v
+        for k, v in {
+            "tol": args.tol,
+            "min_goals_after": args.min_goals_after,
+            "segment_time": args.segment_time,
+            "max_segment_attempts": args.segment_attempts,
+            "branch_radius": args.branch_radius,
+            "branch_lookahead": args.branch_lookahead,
+            "quick_goals": args.quick_goals,
+            "max_goals": args.max_goals,
+            "goal_time": args.goal_time,
+            "detour": False if args.no_detour else None,
+            "steer": False if args.no_steer else None,
+        }.items()
+        if v is not None
+    }
     summary, runs, stat_rows = [], [], []
     for task in args.tasks:
         out = run_task(
@@ -349,16 +367,8 @@ def main(argv: list[str] | None = None) -> int:
             not args.no_path_check,
             args.models,
             args.scenes,
-            tol=args.tol,
             do_replay=args.replay,
-            min_goals_after=args.min_goals_after,
-            segment_time=args.segment_time,
-            steer=not args.no_steer,
-            segment_attempts=args.segment_attempts,
-            branch_radius=args.branch_radius,
-            branch_lookahead=args.branch_lookahead,
-            quick_goals=args.quick_goals,
-            detour=False if args.no_detour else None,
+            plan_options=opts,
         )
         if out is None:
             continue

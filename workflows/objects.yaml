@@ -9,6 +9,7 @@ objects:
   coke_plastic_small:
     description: 0.5 l PET bottle (KIT CokePlasticSmall) with a screw cap on a revolute joint.
     category: bottle
+    symmetry_axis: [0, 0, 1]  # a body of revolution about z (the cap too)
     mass: 0.55
     color: [0.55, 0.12, 0.1, 1.0]
     geometry:
@@ -32,6 +33,7 @@ objects:
   sprudelflasche:
     description: 0.7 l glass mineral-water bottle (KIT Sprudelflasche), the medium bottle.
     category: bottle
+    symmetry_axis: [0, 0, 1]  # a body of revolution about z (the cap too)
     mass: 1.15
     color: [0.3, 0.6, 0.35, 0.9]
     geometry:
@@ -55,6 +57,7 @@ objects:
   coke_plastic_large:
     description: 1.5 l PET bottle (KIT CokePlasticLarge); the bottle of the dynamics experiment §5.5.1.
     category: bottle
+    symmetry_axis: [0, 0, 1]  # a body of revolution about z (the cap too)
     mass: 1.6
     color: [0.45, 0.1, 0.08, 1.0]
     geometry:
@@ -80,6 +83,7 @@ objects:
   pringles:
     description: Pringles chips can, 75 mm x 235 mm with a lid rim (KIT Pringles).
     category: can
+    symmetry_axis: [0, 0, 1]
     mass: 0.2
     color: [0.8, 0.15, 0.1, 1.0]
     geometry:
@@ -168,6 +172,7 @@ objects:
   becher:
     description: Plastic beaker without handle (Becher, Table 5.3); also a pour-in cup.
     category: cup
+    symmetry_axis: [0, 0, 1]
     mass: 0.05
     color: [0.95, 0.95, 0.95, 1.0]
     geometry:
@@ -226,6 +231,7 @@ objects:
   glass:
     description: Drinking glass.
     category: cup
+    symmetry_axis: [0, 0, 1]
     mass: 0.2
     color: [0.75, 0.85, 0.95, 0.6]
     geometry:
@@ -309,6 +315,7 @@ objects:
   cylinder:
     description: Wooden cylinder of task A.
     category: cylinder
+    symmetry_axis: [0, 0, 1]
     mass: 0.3
     color: [0.8, 0.6, 0.35, 1.0]
     geometry:
@@ -405,6 +412,7 @@ objects:
   chips_can:
     description: Small chips can of task C, 75 mm x 190 mm.
     category: can
+    symmetry_axis: [0, 0, 1]
     mass: 0.17
     color: [0.1, 0.5, 0.2, 1.0]
     geometry:

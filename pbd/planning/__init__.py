@@ -44,7 +44,7 @@ from pbd.planning._examples import (
     torus_problem,
 )
 from pbd.planning._goals import ConstraintStats, GoalSampler, GoalSet, SamplingPair, sampling_pairs
-from pbd.planning._graph import GraphPlanner, PlanContext, PlanResult, Segment
+from pbd.planning._graph import GraphPlanner, PlanContext, PlanEvent, PlanResult, Segment
 from pbd.planning._mapping import (
     DeferredConstraint,
     GraspEvent,
@@ -110,6 +110,7 @@ __all__ = [
     "plan_in_scene",
     "robot_grasp_quality",
     "timed_path",
+    "PlanEvent",
     "PlanResult",
     "Segment",
     "ConstraintStats",

@@ -347,9 +347,9 @@ class CBiRRT:
                 break
             if p.steer is not None:
                 # Along the problem's waypoints first (e.g. the hand straight in task space;
-                # a steer may offer several ways, tried in order).
+                # a steer may offer several ways, tried in order and made only when asked for).
                 ways = p.steer(p.start, tb.Q[r])
-                for W in ways if isinstance(ways, list) else [ways]:
+                for W in [ways] if isinstance(ways, np.ndarray) else ways:
                     ia = self._follow(ta, W, 2 * steps)
                     if ia is not None:
                         out = finish(ta, ia, tb, r)

@@ -104,8 +104,9 @@ class PlacementSettler:
     1. *Level*: an object that was put down within ``upright_tol`` of the orientation it stood
        in at the start (up to a rotation about the vertical) is turned back onto that resting
        face, keeping its yaw; one put down otherwise keeps its orientation.
-    2. *Drop*: :func:`project_contact` moves it along gravity until it touches (within
-       ``threshold``) the floor or another instance at its current pose.
+    2. *Drop*: it moves along gravity until what is below it stops it (the floor or another
+       instance at its current pose; a wall beside it does not, see :meth:`_drop`), and rests
+       half the ``threshold`` above it.
 
     A projection that finds no support within ``max_drop`` (or that cannot back out of a
     penetration, e.g. into a wall) leaves the pose where the hand released it.
@@ -162,6 +163,52 @@ class PlacementSettler:
         T[:3, :3] = R @ T[:3, :3]
         return T
 
+    def _drop(
+        self, T: NDArray[np.float64], signed_distance: Callable[[NDArray[np.float64]], float]
+    ) -> NDArray[np.float64] | None:
+        """``T`` lowered until it rests half the threshold over what is below it; None when
+        nothing is within :attr:`max_drop`.
+
+        The distance to the nearest body does not say how far the object can fall: a bottle
+        lowered into a crate pocket is nearer a pocket wall beside it than the floor under it
+        (the plan stage put it 11-13 mm over the floor, and physics dropped it there). So the
+        drop steps down by the clearance (conservative advancement: no body is nearer than
+        that) or by the threshold once a probe that far down is clear, until the probe
+        penetrates; the contact is bisected between the two. An object released inside its
+        support (a few millimetres into the table) backs out along gravity
+        (:func:`project_contact`).
+        """
+        thr, target = self.threshold, 0.5 * self.threshold
+
+        def at(s: float) -> NDArray[np.float64]:
+            X = T.copy()
+            X[2, 3] -= s
+            return X
+
+        d = float(signed_distance(T))
+        if d < 0.0:
+            res = project_contact(T, signed_distance, threshold=thr, max_travel=self.max_drop)
+            if not res.success:
+                return None
+            X = res.T.copy()
+            X[2, 3] += target - res.distance
+            return X if 0.0 <= signed_distance(X) <= thr else res.T
+        s = 0.0
+        while s <= self.max_drop:
+            if signed_distance(at(s + thr)) < 0.0:
+                lo, hi = s, s + thr
+                while hi - lo > 1e-6:
+                    mid = 0.5 * (lo + hi)
+                    if signed_distance(at(mid)) >= 0.0:
+                        lo = mid
+                    else:
+                        hi = mid
+                return at(lo - target)
+            # Safe: nothing is nearer than d, and the probe at s + thr was clear.
+            s += max(d - target, thr)
+            d = float(signed_distance(at(s)))
+        return None
+
     def __call__(
         self,
         name: str,
@@ -199,22 +246,9 @@ class PlacementSettler:
 
         out = T_held.copy()
         if bodies:
-            res = project_contact(
-                self.level(name, T_held),
-                signed_distance,
-                threshold=self.threshold,
-                max_travel=self.max_drop,
-            )
-            if res.success:
-                out = res.T
-                # Rest at half the threshold (the scene's 1 mm), not anywhere in [0, threshold]:
-                # an object released just touching would otherwise be planned 1 mm below
-                # where physics holds it.
-                target = 0.5 * self.threshold
-                if abs(res.distance - target) > 1e-5:
-                    T = out.copy()
-                    T[2, 3] += target - res.distance
-                    if 0.0 <= signed_distance(T) <= self.threshold:
-                        out = T
+            T = self.level(name, T_held)
+            dropped = self._drop(T, signed_distance)
+            if dropped is not None:
+                out = dropped
         self._cache[key] = out
         return out.copy()

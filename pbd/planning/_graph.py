@@ -78,6 +78,7 @@ import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from types import MappingProxyType
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -111,6 +112,51 @@ class Segment:
     planning_time: float
 
 
+@dataclass(frozen=True)
+class PlanEvent:
+    """One step of the graph search, for the planning trace (:attr:`PlanResult.events`).
+
+    Attributes
+    ----------
+    time : float
+        When it ended, s since planning started.
+    node : str
+        The node (level) it concerns.
+    kind : str
+        ``goals`` (a goal sampling round: ``sampled`` goals, ``count`` handed to the segment
+        planner after filtering and re-solving on the start's arm branch), ``segment``
+        (a segment attempt into ``node``: ``detail`` is ``solved`` or the planner's reason) or
+        ``backtrack`` (from ``node`` to the node before it).
+    duration : float
+        Seconds the step took.
+    count : int
+        Goals handed on after a sampling round (-1 for other kinds).
+    sampled : int
+        Goals sampled in the round (-1 for other kinds).
+    detail : str
+    """
+
+    time: float
+    node: str
+    kind: str
+    duration: float = 0.0
+    count: int = -1
+    sampled: int = -1
+    detail: str = ""
+
+    def as_dict(self) -> dict[str, object]:
+        """Plain values for a YAML summary."""
+        return {
+            "time": round(self.time, 3),
+            "node": self.node,
+            "kind": self.kind,
+            "duration": round(self.duration, 3),
+            "count": self.count,
+            "sampled": self.sampled,
+            "detail": self.detail,
+        }
+
+
 @dataclass(frozen=True, eq=False)
 class PlanResult:
     """Outcome of planning a strategy graph.
@@ -135,6 +181,8 @@ class PlanResult:
     relaxed : tuple of str
         Constraints of the first arc left out of the first segment because the start violates
         them (a robot start outside the demonstrated start region).
+    events : tuple of PlanEvent
+        The search's trace: goal rounds, segment attempts and backtracks, in order.
     """
 
     success: bool
@@ -146,6 +194,7 @@ class PlanResult:
     planning_time: float = 0.0
     order: tuple[str, ...] = ()
     relaxed: tuple[str, ...] = ()
+    events: tuple[PlanEvent, ...] = ()
 
 
 @dataclass(frozen=True, eq=False)
@@ -627,8 +676,15 @@ class GraphPlanner:
             d = np.abs(goals[:, None, :] - A[None]).max(axis=2).min(axis=1)
             return goals[d > self.branch_radius]
 
+        events: list[PlanEvent] = []
+
+        def event(level: int, kind: str, since: float, **kw: Any) -> None:
+            now = time.perf_counter()
+            events.append(PlanEvent(now - t0, nodes[level].id, kind, now - since, **kw))
+
         def back(at: int) -> int:
             # Backtrack from ``at``: the goal reached at ``at - 1`` is abandoned.
+            event(at, "backtrack", time.perf_counter())
             prev = at - 1
             if prev >= 0 and reached[prev] is not None:
                 abandoned[prev].append(reached[prev][0])  # type: ignore[index]
@@ -671,7 +727,8 @@ class GraphPlanner:
                         collision_free=free,
                         tol=self.tol,
                     )
-                    left = self.time_limit - (time.perf_counter() - t0)
+                    t_goals = time.perf_counter()
+                    left = self.time_limit - (t_goals - t0)
                     budget = min(self.goal_time, left)
                     first_try = self.quick_goals > 0 and not quick_spent[level]
                     gs = sampler.sample(
@@ -686,6 +743,8 @@ class GraphPlanner:
                     # (a quick round that ran the whole goal time was a full one)
                     quick[level] = first_try and gs.goals.shape[0] >= self.quick_goals
                     add_stats(gs)
+                    if gs.empty:
+                        event(level, "goals", t_goals, count=0, sampled=0, detail="empty")
                     if gs.empty and budget < self.goal_time:
                         # Cut short by the overall limit: no evidence about the node (a
                         # time-out, unless an earlier full round found the set empty).
@@ -737,6 +796,14 @@ class GraphPlanner:
                         kept = kept[np.argsort(-score, kind="stable")]
                     remaining[level] = kept
                     attempts[level] = 0
+                    event(
+                        level,
+                        "goals",
+                        t_goals,
+                        count=int(kept.shape[0]),
+                        sampled=int(gs.goals.shape[0]),
+                        detail="quick" if quick[level] else "",
+                    )
             goals = remaining[level]
             assert goals is not None
             if goals.shape[0] == 0 or attempts[level] >= self.max_segment_attempts:
@@ -763,7 +830,9 @@ class GraphPlanner:
                 )
             budget = self.quick_time if quick[level] else self.segment_time
             budget = min(budget, self.time_limit - (time.perf_counter() - t0))
+            t_seg = time.perf_counter()
             res = self._segment(arc_cc, q0, goals, max(budget, 0.0), rng, free, far, idx)
+            event(level, "segment", t_seg, detail="solved" if res.success else res.reason)
             if not res.success:
                 if quick[level]:
                     # The quick round's goals were not reached at once: a full round.
@@ -807,6 +876,7 @@ class GraphPlanner:
             time.perf_counter() - t0,
             tuple(order),
             tuple(sorted(relaxed)),
+            tuple(events),
         )
 
     def _branch_scores(

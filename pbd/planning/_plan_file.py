@@ -348,6 +348,7 @@ def plan_to_file(
         "samples": int(plan.n),
         "constraint_stats": stats,
         "relaxed_at_start": list(res.relaxed),
+        "events": [e.as_dict() for e in res.events],
         "path_check": path_doc,
         "grasp_quality": quality,
         "deferred": sp.mapping.deferred_summary(),

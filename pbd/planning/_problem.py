@@ -19,7 +19,7 @@ they do not pin the configuration during projection).
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -80,7 +80,7 @@ class ConstrainedProblem:
     steer : callable ``(xa, xb) -> (k, d)``, optional
         Waypoints from ``xa`` to ``xb`` (ending with ``xb``) for the planner's straight tries
         to follow instead of the joint-space line, e.g. :func:`~pbd.planning.task_space_steer`;
-        or a list of such arrays, tried in order.
+        or an iterable of such arrays, tried in order.
     """
 
     lower: Vector
@@ -216,7 +216,7 @@ class ConstrainedProblem:
         collision_free, too_far : callables on full configurations ``(dof,)``.
         resolution : float
             Joint-space resolution (rad): the default ``too_far`` and OMPL's geodesic step.
-        steer : callable ``(qa, qb) -> (k, dof)`` or a list of them, optional
+        steer : callable ``(qa, qb) -> (k, dof)`` or an iterable of such arrays, optional
             Waypoints between full configurations (:func:`~pbd.planning.task_space_steer`).
         """
         lower = np.asarray(lower, dtype=np.float64)
@@ -276,9 +276,9 @@ class ConstrainedProblem:
 
         far = None if too_far is None else (lambda a, b: bool(too_far(full(a), full(b))))
 
-        def way(a: Vector, b: Vector) -> NDArray[np.float64] | list[NDArray[np.float64]]:
+        def way(a: Vector, b: Vector) -> NDArray[np.float64] | Iterator[NDArray[np.float64]]:
             W = steer(full(a), full(b))  # type: ignore[misc]
-            return [w[:, idx] for w in W] if isinstance(W, list) else W[:, idx]
+            return W[:, idx] if isinstance(W, np.ndarray) else (w[:, idx] for w in W)
 
         return cls(
             lower=lower[idx],

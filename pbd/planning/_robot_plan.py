@@ -708,7 +708,7 @@ def plan_in_scene(
         reverse going up) (:class:`GraphPlanner` ``detour``): on learned bottle-in-crate the
         steps above a crate pocket were up to 22 mm off its axis (the learned region there
         also holds the end of the carry) and the straight line into the pocket clipped its
-        rim; with it, 20 of 24 demonstrated-scene runs succeeded against 13 of 24.
+        rim; with it, 39 of 48 demonstrated-scene runs succeeded against 25 of 48.
     held_gap : float, optional
         Keep carried objects this far (m) off what they stood on at the start
         (:class:`HeldClearance`); None (default) lets them touch it, as

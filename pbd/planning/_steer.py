@@ -20,7 +20,7 @@ redundant arm along its self-motion with the tips in place (an elbow out of a co
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -167,11 +167,12 @@ def task_space_steer(
     ``qb`` itself (in place of the last tracked one, which has the tips at ``qb``'s poses
     within the tracking error).
 
-    With ``detour``, ``steer`` returns a list of two waypoint arrays to try in order: the
-    straight line, then a dog-leg that moves the tips level first and vertically last when
-    ``qb`` is lower (over the goal, then down: into a crate pocket whose rim the straight
-    line clips) or vertically first when it is higher (out, then over), the orientation
-    turning on the first leg.
+    With ``detour``, ``steer`` returns an iterator of waypoint arrays to try in order, each
+    made only when asked for (a caller that stops at the first that works pays for no more):
+    the straight line and, when a tip moves at least 3 cm vertically and 3 mm level, a dog-leg
+    that moves the tips level first and vertically last when ``qb`` is lower (over the goal,
+    then down: into a crate pocket whose rim the straight line clips) or vertically first
+    when it is higher (out, then over), the orientation turning on the first leg.
 
     Parameters are those of :func:`task_space_track` (``final_iterations`` is unused: the
     last tracked waypoint is replaced). Waypoints are not checked against constraints or
@@ -189,15 +190,20 @@ def task_space_steer(
     if not detour:
         return straight
 
-    def steer(qa: NDArray[np.float64], qb: NDArray[np.float64]) -> list[NDArray[np.float64]]:
+    def steer(qa: NDArray[np.float64], qb: NDArray[np.float64]) -> Iterator[NDArray[np.float64]]:
+        yield straight(qa, qb)
         P = resolver.poses(tips, np.stack([qa, qb]))  # (2, T, 4, 4)
+        d = P[1, :, :3, 3] - P[0, :, :3, 3]
+        if not np.any((np.abs(d[:, 2]) > 0.03) & (np.linalg.norm(d[:, :2], axis=1) > 0.003)):
+            # No tip moves both 3 cm vertically and 3 mm level: the dog-leg is the line.
+            return
         via = P[1].copy()
         down = P[1, :, 2, 3] < P[0, :, 2, 3]
         # Lower goal: level at the start's height first; higher: straight up first.
         via[:, 2, 3] = np.where(down, P[0, :, 2, 3], P[1, :, 2, 3])
         via[~down, :2, 3] = P[0, ~down, :2, 3]
         W1 = track(qa, via)
-        return [straight(qa, qb), np.vstack([W1, straight(W1[-1], qb)])]
+        yield np.vstack([W1, straight(W1[-1], qb)])
 
     return steer
 

@@ -18,6 +18,12 @@ thesis's ODE simulation), at the fixed time step of the world, and reports what 
 * whether the goal is reached: after a settling time the final joint positions, TCP poses and
   object poses are compared with the plan's last sample.
 
+Bodies of revolution (an object model's ``symmetry_axis``: bottles, cans) are recorded turned
+about their axis to the plan's orientation (:func:`pbd.spatial.matrix_closest_about_axis`): a
+bottle that spins 5-10° about its axis as the hand lets go of it is where the plan put it,
+and the constraints re-checked on the replay (relative to its opening frame, say) should see
+it so. No sensor could tell the two apart.
+
 Grasps: when the plan says an object is attached to a robot frame, a fixed pybullet constraint
 (``createConstraint(JOINT_FIXED)``) is created at the current relative pose and removed at the
 end of the attachment. We do not rely on contact friction: the generated hands close to a
@@ -37,7 +43,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from pbd.io import Plan
 from pbd.simulation._world import ROBOT, BodyContact, PhysicsWorld
-from pbd.spatial import angle_between, invert_transform
+from pbd.spatial import angle_between, invert_transform, matrix_closest_about_axis
 
 #: Default PD gains of pybullet's position controller (dimensionless: pybullet scales them by
 #: the time step internally).
@@ -288,6 +294,17 @@ def replay(
             for o in objects:
                 Os[o][i] = world.object_pose(o)
 
+    # Bodies of revolution: the spin about the axis is not part of the pose.
+    models = world.scene.models
+    axes = {
+        o: models[o].symmetry_axis
+        for o in objects
+        if o in models and models[o].symmetry_axis is not None and o in plan.object_poses
+    }
+    for o, axis in axes.items():
+        Os[o][:, :3, :3] = matrix_closest_about_axis(
+            Os[o][:, :3, :3], plan.object_poses[o][:, :3, :3], axis
+        )
     q_final = world.configuration()
     kin = robot.kinematics()
     T_plan_tips = kin.batch_fk(plan.positions, tips, T_w_root=world.scene.robot.T_world_base)
@@ -306,7 +323,9 @@ def replay(
     for name, T in plan.object_poses.items():
         if name not in world.bodies:
             continue
-        T_sim = world.object_pose(name)
+        T_sim = world.object_pose(name).copy()
+        if name in axes:
+            T_sim[:3, :3] = matrix_closest_about_axis(T_sim[:3, :3], T[-1, :3, :3], axes[name])
         final_obj[name] = (
             float(np.linalg.norm(T_sim[:3, 3] - T[-1, :3, 3])),
             float(angle_between(T_sim[:3, :3], T[-1, :3, :3])),

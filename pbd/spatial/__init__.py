@@ -26,6 +26,7 @@ from pbd.spatial._checks import (
 from pbd.spatial._rotations import (
     angle_between,
     direction_from_matrix,
+    matrix_closest_about_axis,
     matrix_from_quat,
     matrix_from_rotvec,
     quat_from_matrix,
@@ -60,6 +61,7 @@ __all__ = [
     "concat",
     "direction_from_matrix",
     "invert_transform",
+    "matrix_closest_about_axis",
     "matrix_from_quat",
     "matrix_from_rotvec",
     "pose_from_transform",

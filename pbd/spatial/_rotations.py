@@ -91,6 +91,46 @@ def angle_between(R1: ArrayLike, R2: ArrayLike) -> NDArray[np.float64]:
     return np.arccos(np.clip((trace - 1.0) / 2.0, -1.0, 1.0))
 
 
+def matrix_closest_about_axis(
+    R: ArrayLike, R_ref: ArrayLike, axis: ArrayLike
+) -> NDArray[np.float64]:
+    """``R`` turned about its own ``axis`` to be nearest ``R_ref``: ``R @ A(theta)``.
+
+    For a body of revolution about ``axis`` (body frame) the two orientations are the same
+    body; the one returned differs from ``R_ref`` by the part of the rotation that can be seen
+    (the axis' tilt). ``theta`` maximises ``trace(R_ref^T R A(theta))`` (closed form).
+
+    Parameters
+    ----------
+    R, R_ref : array_like, shape (..., 3, 3)
+    axis : array_like, shape (3,)
+        Symmetry axis in the body frame (normalised here).
+
+    Returns
+    -------
+    ndarray, shape (..., 3, 3)
+    """
+    R = np.asarray(R, dtype=np.float64)
+    R_ref = np.asarray(R_ref, dtype=np.float64)
+    a = np.asarray(axis, dtype=np.float64)
+    if a.shape != (3,) or not np.linalg.norm(a) > 0:
+        raise ValueError(f"axis must be a non-zero 3-vector, got shape {a.shape}")
+    a = a / np.linalg.norm(a)
+    K = np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
+    M = np.swapaxes(R_ref, -1, -2) @ R
+    # trace(M A) = cos(t) (tr M - a^T M a) + sin(t) tr(M K) + a^T M a
+    aMa = np.einsum("i,...ij,j->...", a, M, a)
+    c = np.trace(M, axis1=-2, axis2=-1) - aMa
+    s = np.einsum("...ij,ji->...", M, K)
+    t = np.arctan2(s, c)
+    A = (
+        np.cos(t)[..., None, None] * np.eye(3)
+        + np.sin(t)[..., None, None] * K
+        + (1.0 - np.cos(t))[..., None, None] * np.outer(a, a)
+    )
+    return R @ A
+
+
 def slerp(times: ArrayLike, quats: ArrayLike, query: ArrayLike) -> NDArray[np.float64]:
     """Spherical linear interpolation of a quaternion stream.
 

@@ -176,6 +176,9 @@ class ObjectModel:
         placements that hang over an edge.
     digest : str
         sha256 of the object's database entry, for caches of exported files.
+    symmetry_axis : ndarray, shape (3,), or None
+        Unit axis (object frame, through its origin) the object is a body of revolution
+        about, when the database says so: a turn about it gives the same object pose.
     """
 
     name: str
@@ -190,6 +193,7 @@ class ObjectModel:
     surfaces: Mapping[str, tuple[float, float]]
     digest: str
     visual_shapes: tuple[Shape, ...] = ()
+    symmetry_axis: NDArray[np.float64] | None = None
     _link_index: Mapping[str, int] = field(repr=False, default_factory=dict)
 
     @property
@@ -681,6 +685,15 @@ def _build(name: str, spec: Mapping[str, Any], file: str) -> ObjectModel:
             for s in getattr(link, attr)
         )
 
+    axis = None
+    if spec.get("symmetry_axis") is not None:
+        axis = np.asarray(spec["symmetry_axis"], dtype=np.float64)
+        if not np.linalg.norm(axis) > 1e-9:
+            raise ValidationError(
+                "symmetry_axis must not be zero", file=file, where=f"{where0}.symmetry_axis"
+            )
+        axis = _frozen(axis / np.linalg.norm(axis))
+
     return ObjectModel(
         name=name,
         description=str(spec.get("description", "")),
@@ -694,6 +707,7 @@ def _build(name: str, spec: Mapping[str, Any], file: str) -> ObjectModel:
         surfaces=MappingProxyType(surfaces),
         digest=_canonical_digest(spec),
         visual_shapes=in_object("visual_shapes"),
+        symmetry_axis=axis,
         _link_index=MappingProxyType({lk.name: i for i, lk in enumerate(links)}),
     )
 

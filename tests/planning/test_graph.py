@@ -75,6 +75,14 @@ def test_linear_graph_is_planned_to_the_end(albert):
     Z = resolver.poses(["right/tcp"], res.segments[1].path)[:, 0, 2, 3]
     assert np.all(np.abs(Z - 1.0) <= 0.04 + 1e-4)
     assert res.statistics["n2.pos"].success >= 1
+    # The trace: per node a goal round, then the segment attempt that solved it.
+    ev = [(e.node, e.kind, e.detail) for e in res.events]
+    assert ev[-2:] == [("n2", "goals", ""), ("n2", "segment", "solved")]
+    assert ("n1", "segment", "solved") in ev
+    times = [e.time for e in res.events]
+    assert times == sorted(times) and times[-1] <= res.planning_time
+    assert all(0.0 <= e.duration <= e.time for e in res.events)
+    assert all(e.count > 0 and e.sampled > 0 for e in res.events if e.kind == "goals")
 
 
 def test_inconsistent_node_reports_progress_and_reason(albert):
@@ -363,6 +371,11 @@ def test_backtracking_drops_goals_near_the_abandoned_one(albert, monkeypatch, ra
         if before and G.shape[0]
     ]
     assert len(near) >= 2
+    # The trace shows each failed attempt into n2 and the backtrack after it.
+    into_n2 = [e for e in res.events if e.node == "n2" and e.kind == "segment"]
+    assert len(into_n2) >= 2 and all(e.detail == "timeout" for e in into_n2)
+    backs = [e for e in res.events if e.kind == "backtrack"]
+    assert len(backs) >= len(reached) - 1 and all(e.node == "n2" for e in backs)
     if radius:
         assert min(near) > radius
     else:

@@ -217,3 +217,23 @@ def test_the_replay_lets_a_grasped_object_touch_only_what_it_stands_on():
     moved[:2, 3] += [0.1, 0.05]
     plan.object_poses["cup"] = np.stack([rest["cup"], moved])
     assert replay_supports(scene, plan, ["bottle"]) == [("bottle", "table")]
+
+
+def test_an_object_released_beside_a_wall_drops_to_the_floor():
+    # A pocket: floor and a wall 1.5 mm from the cup's side. The nearest body is the wall, but
+    # it does not hold the cup up: it falls the 12 mm to the floor (the plan stage used to
+    # keep a bottle released in a crate pocket where the hand let go, and physics dropped it).
+    world = CollisionWorld()
+    world.add_body(
+        "crate",
+        [
+            Shape("box", (0.3, 0.3, 0.01), _pose([0.0, 0.0, -0.005])),
+            Shape("box", (0.01, 0.3, 0.2), _pose([R_CUP + 0.0015 + 0.005, 0.0, 0.1])),
+        ],
+        _pose([0.5, 0.0, TABLE_TOP]),
+    )
+    world.add_body("cup", [_cup_shape()], _pose([0.5, 0.0, TABLE_TOP + 0.001]))
+    s = PlacementSettler(world, {"crate": world.pose("crate"), "cup": world.pose("cup")})
+    out = s("cup", _pose([0.5, 0.0, TABLE_TOP + 0.012]))
+    assert out[2, 3] - TABLE_TOP == pytest.approx(1e-3, abs=2e-5)
+    np.testing.assert_allclose(out[:2, 3], [0.5, 0.0], atol=1e-12)

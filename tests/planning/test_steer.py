@@ -203,7 +203,8 @@ def test_detour_goes_level_then_down_or_up_then_level(albert, down):
         ends.append(res.q)
     qa, qb = ends
     ways = task_space_steer(resolver, [tcp], arm, robot.lower, robot.upper, detour=True)(qa, qb)
-    assert isinstance(ways, list) and len(ways) == 2
+    ways = list(ways)
+    assert len(ways) == 2
     straight, dog = ways
     np.testing.assert_array_equal(straight[-1], qb)
     np.testing.assert_array_equal(dog[-1], qb)
@@ -220,3 +221,43 @@ def test_detour_goes_level_then_down_or_up_then_level(albert, down):
 
     assert np.minimum(off(p, pa, corner), off(p, corner, pb)).max() < 3e-3
     assert np.linalg.norm(p - corner, axis=1).min() < 3e-3  # it does turn the corner
+
+
+def test_no_detour_for_a_level_move(carry):
+    # The carry is level (no 3 cm up or down): the dog-leg would be the line, so only the
+    # straight line is offered.
+    robot, resolver, tcp, arm, qa, qb, _ = carry
+    ways = task_space_steer(resolver, [tcp], arm, robot.lower, robot.upper, detour=True)(qa, qb)
+    ways = list(ways)
+    assert len(ways) == 1
+    np.testing.assert_array_equal(ways[0][-1], qb)
+
+
+def test_cbirrt_asks_for_the_next_way_only_when_one_fails(carry):
+    # A steer's ways are made lazily: when the first (here the tracked line through the
+    # tube) works, the second is never computed.
+    robot, resolver, tcp, arm, qa, qb, cc = carry
+    line = task_space_steer(resolver, [tcp], arm, robot.lower, robot.upper)
+    pulled = []
+
+    def ways(a, b, first_bad):
+        pulled.append("first")
+        W = line(a, b)
+        yield np.repeat(W[:1] + 0.5, len(W), 0) if first_bad else W  # far off the tube
+        pulled.append("second")
+        yield W
+
+    for first_bad, expect in ((False, ["first"]), (True, ["first", "second"])):
+        pulled.clear()
+        problem = ConstrainedProblem.from_constraints(
+            cc,
+            robot.lower,
+            robot.upper,
+            qa,
+            qb[None],
+            joints=arm,
+            steer=lambda a, b, bad=first_bad: ways(a, b, bad),
+        )
+        res = CBiRRT(problem, smoothing_iterations=0).solve(10.0, rng=0)
+        assert res.success and res.iterations == 0
+        assert pulled == expect

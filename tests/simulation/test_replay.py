@@ -228,3 +228,36 @@ def test_touch_window_starts_robot_object_contacts_early():
     # Another object is not covered by the can's window.
     y = BodyContact("robot", "right_wrist", "table", "base", -1e-4, (0.0, 0.0, 0.0))
     assert not _expected(y, 3.0, {}, spans, 0.3, (), {"can": 2.5})
+
+
+@pytest.mark.parametrize("model, symmetric", [("cylinder", True), ("yellow_salt_box", False)])
+def test_a_body_of_revolution_is_compared_up_to_a_turn_about_its_axis(
+    tmp_path_factory, model, symmetric
+):
+    # After its first sample the plan has the object turned 20° about its vertical axis
+    # (nothing turns it in the replay: it stays as it stands). A cylinder (symmetry_axis z)
+    # looks the same either way: recorded in the plan's orientation, no goal error. A box
+    # is 20° off.
+    from dataclasses import replace
+
+    from scipy.spatial.transform import Rotation
+
+    d = tmp_path_factory.mktemp(f"sim-sym-{model}")
+    robot, scene = load_robot("albert"), scene_at(d, model)
+    assert (scene.models["cylinder"].symmetry_axis is not None) == symmetric
+    plan = densify(free_plan(robot, scene), robot.kinematics())
+    T = np.array(plan.object_poses["cylinder"])
+    T[1:, :3, :3] = T[1:, :3, :3] @ Rotation.from_euler("z", 20, degrees=True).as_matrix()
+    plan = replace(plan, object_poses={**plan.object_poses, "cylinder": T})
+    with PhysicsWorld(scene, robot, cache_dir=d / "urdf-cache") as world:
+        res = replay(world, plan)
+    dp, da = res.final_object_errors["cylinder"]
+    assert dp < 2e-3
+    if symmetric:
+        assert res.success, res.reason
+        assert da < np.radians(0.5)
+        R = res.object_poses["cylinder"][:, :3, :3]
+        assert np.abs(R - T[:, :3, :3]).max() < 0.01
+    else:
+        assert not res.success and "cylinder ends" in res.reason
+        assert da == pytest.approx(np.radians(20.0), abs=np.radians(0.5))

@@ -97,3 +97,25 @@ def test_bad_shapes_raise_value_error_with_shape(fn, arg):
 def test_check_matrix_rejects_reflection():
     with pytest.raises(ValueError, match="proper rotation"):
         sp.check_matrix(np.diag([1.0, 1.0, -1.0]))
+
+
+def test_closest_about_axis_removes_the_spin_and_keeps_the_tilt(rng):
+    # A body of revolution spun by any angle about its axis and tilted a little: turned back
+    # about its own axis it differs from the reference only by the tilt, and the axis stays.
+    a = np.array([0.2, 0.3, 0.9]) / np.linalg.norm([0.2, 0.3, 0.9])
+    R_ref = Rotation.random(50, random_state=rng).as_matrix()
+    spin = Rotation.from_rotvec(np.outer(rng.uniform(-np.pi, np.pi, 50), a)).as_matrix()
+    tilt = Rotation.from_rotvec(rng.normal(0.0, 0.02, (50, 3))).as_matrix()
+    R = R_ref @ tilt @ spin
+    out = sp.matrix_closest_about_axis(R, R_ref, a)
+    np.testing.assert_allclose(out @ a, R @ a, atol=1e-12)  # the axis does not move
+    np.testing.assert_allclose(np.linalg.det(out), 1.0, atol=1e-12)
+    got = sp.angle_between(out, R_ref)
+    assert np.all(got <= sp.angle_between(R_ref @ tilt, R_ref) + 1e-9)
+    # No other angle about the axis comes closer (a 0.1° grid).
+    th = np.radians(np.arange(-180.0, 180.0, 0.1))
+    A = Rotation.from_rotvec(np.outer(th, a)).as_matrix()
+    for k in range(5):
+        assert got[k] <= sp.angle_between(R[k] @ A, R_ref[k]).min() + 1e-9
+    with pytest.raises(ValueError, match="axis"):
+        sp.matrix_closest_about_axis(R, R_ref, [0.0, 0.0, 0.0])

@@ -266,6 +266,25 @@ def test_semantic_errors_name_the_yaml_path(tmp_path):
     assert e.value.where == "objects.thing.joints.j.child" and "flap" in e.value.message
 
 
+def test_symmetry_axis_is_normalised_and_zero_is_an_error(tmp_path):
+    can = [{"cylinder": {"radius": 0.03, "height": 0.1}, "pose": [0, 0, 0.05, 0, 0, 0]}]
+    objects = {
+        "can": {"mass": 0.3, "geometry": can, "symmetry_axis": [0, 0, 2]},
+        "box": {"mass": 0.3, "geometry": can},
+        "bad": {"mass": 0.3, "geometry": can, "symmetry_axis": [0, 0, 0]},
+    }
+    db = load_objects(_write_db(tmp_path, objects))
+    np.testing.assert_array_equal(db["can"].symmetry_axis, [0.0, 0.0, 1.0])
+    assert db["box"].symmetry_axis is None
+    with pytest.raises(ValidationError) as e:
+        db["bad"]
+    assert e.value.where == "objects.bad.symmetry_axis"
+    # The shipped bottles are bodies of revolution, the cup with its handle is not.
+    shipped = load_objects()
+    assert shipped["sprudelflasche"].symmetry_axis is not None
+    assert shipped["cup"].symmetry_axis is None
+
+
 def test_grid_and_scale_parts(tmp_path):
     objects = {
         "tray": {
