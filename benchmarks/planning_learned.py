@@ -6,7 +6,8 @@ Usage::
         [--seeds 100] [--seed-start 0] [--time-limit 30] [--backend cbirrt] [--no-path-check]
         [--scenes sampled|demonstrated] [--replay] [--min-goals-after F] [--segment-time S]
         [--segment-attempts N] [--branch-radius R] [--branch-lookahead N]
-        [--quick-goals N] [--max-goals N] [--goal-time S] [--no-detour] [--no-steer]
+        [--quick-goals N] [--max-goals N] [--goal-time S]
+        [--carry-clearance M] [--no-detour] [--no-steer]
         [--out benchmarks/out/planning_learned.csv]
         [--runs-out benchmarks/out/planning_learned_runs.csv]
         [--stats-out benchmarks/out/planning_learned_constraints.csv]
@@ -327,6 +328,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     ap.add_argument("--max-goals", type=int, help="goals sampled per node and round")
     ap.add_argument("--goal-time", type=float, help="goal sampling time per node and round, s")
+    ap.add_argument("--carry-clearance", type=float, help="carried objects' clearance to others, m")
     ap.add_argument("--no-detour", action="store_true", help="no level-then-vertical straight try")
     ap.add_argument("--no-steer", action="store_true", help="straight tries in joint space only")
     ap.add_argument("--models", type=Path, default=Path("models"))
@@ -352,6 +354,7 @@ def main(argv: list[str] | None = None) -> int:
             "quick_goals": args.quick_goals,
             "max_goals": args.max_goals,
             "goal_time": args.goal_time,
+            "carry_clearance": args.carry_clearance,
             "detour": False if args.no_detour else None,
             "steer": False if args.no_steer else None,
         }.items()

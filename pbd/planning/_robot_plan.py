@@ -646,7 +646,7 @@ def plan_in_scene(
     goal_time: float = 2.0,
     segment_time: float = 5.0,
     max_segment_attempts: int = 1,
-    max_goals: int = 20,
+    max_goals: int = 10,
     backend: str = "cbirrt",
     joint_speed: float = 0.5,
     goal_rounds: int = 3,
@@ -660,6 +660,7 @@ def plan_in_scene(
     branch_lookahead: int = 4,
     quick_goals: int = 0,
     detour: bool = True,
+    carry_clearance: float = 0.001,
 ) -> ScenePlan:
     """Plan ``graph`` for ``robot`` in ``scene`` (module docstring); failures are results.
 
@@ -676,7 +677,10 @@ def plan_in_scene(
         Goal-sampling and segment budgets (:class:`GraphPlanner`). One 5 s attempt per
         segment, then backtracking: a repeated attempt at the same goals never succeeded
         (0 of 32 on learned pour-in and bottle-in-crate), and successful random searches took
-        at most 4.9 s (49 of them).
+        at most 4.9 s (49 of them). Ten goals per round (the thesis: up to 100 in 2 s): on
+        learned pour-in the segment planner nearly always connects to one of the first goals,
+        and with twenty the goal rounds took 13-19 s of a run; seeds 25-49 of its
+        demonstrated scenes planned 25 of 25 with ten against 21 of 25 with twenty.
     backend : {"cbirrt", "ompl"}
     joint_speed : float
         Largest joint speed of the timed plan, rad/s.
@@ -709,6 +713,9 @@ def plan_in_scene(
         steps above a crate pocket were up to 22 mm off its axis (the learned region there
         also holds the end of the carry) and the straight line into the pocket clipped its
         rim; with it, 39 of 48 demonstrated-scene runs succeeded against 25 of 48.
+    carry_clearance : float
+        How close a carried object may come to an instance beside it, m
+        (:class:`SceneCollision`).
     held_gap : float, optional
         Keep carried objects this far (m) off what they stood on at the start
         (:class:`HeldClearance`); None (default) lets them touch it, as
@@ -719,7 +726,7 @@ def plan_in_scene(
     kin = robot.kinematics()
     resolver = FrameResolver(kin, scene.frame_tree(), T_w_root=scene.robot.T_world_base)
     sides = mapping.sides or tuple(robot.arms)[:1]
-    coll = SceneCollision(robot, scene, resolver, mapping.grasps)
+    coll = SceneCollision(robot, scene, resolver, mapping.grasps, carry_clearance=carry_clearance)
     settler = placement_settler(scene)
     held = (
         HeldClearance(
