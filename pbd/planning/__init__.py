@@ -17,7 +17,8 @@
   :class:`PlannerResult`.
 * Strategy graphs: :class:`GraphPlanner` plans a linear graph node by node with backtracking
   into a :class:`PlanResult`, over one or several arm chains, with grasps attached at Pick
-  goals and released at Place goals (a :class:`PlanContext` per level).
+  goals and released at Place goals (a :class:`PlanContext` per level); its trace of goal
+  rounds, segment attempts and backtracks is :attr:`PlanResult.events` (:class:`PlanEvent`).
 * Robots and scenes: :func:`map_to_robot` (which model constraints a robot plans, which are
   deferred to the relax stage, §4.3; grasps; human wrists onto the robot's
   ``<side>/human_wrist`` correspondence frames; hands at rest, :func:`rest_phases`),
